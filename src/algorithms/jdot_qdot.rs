@@ -1,0 +1,32 @@
+//! J̇q̇ of a frame: the classical acceleration of the frame origin (and the
+//! angular acceleration) when q̈ = 0, so that
+//! `[p̈; ω̇] = J q̈ + J̇q̇`.
+
+use nalgebra::Vector6;
+
+use super::{forward_kinematics_vel, frame_classical_acceleration, ReferenceFrame};
+use crate::error::Result;
+use crate::model::{Data, FrameId, Model};
+use crate::spatial::Motion;
+
+/// Runs forward kinematics with (q, v, q̈ = 0) and returns J̇q̇ of `frame` in
+/// `rf` (`LocalWorldAligned`: world axes, the lab's convention), as
+/// [linear; angular]. Leaves `data.v` and `data.a` (the bias accelerations)
+/// filled.
+pub fn frame_jdot_qdot(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    frame: FrameId,
+    rf: ReferenceFrame,
+) -> Result<Vector6<f64>> {
+    forward_kinematics_vel(model, data, q, v)?;
+    data.a[0] = Motion::zero();
+    for i in 1..model.njoints {
+        let p = model.parents[i];
+        let vj = model.joints[i].motion(v[i - 1]);
+        data.a[i] = data.liMi[i].act_inv_motion(&data.a[p]) + data.v[i].cross(&vj);
+    }
+    Ok(frame_classical_acceleration(model, data, frame, rf).to_vector())
+}

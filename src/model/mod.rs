@@ -1,0 +1,164 @@
+//! The robot [`Model`] (what the robot *is*, immutable, built from a URDF)
+//! and the [`Data`] workspace (every buffer the algorithms need).
+//!
+//! Joints are indexed as in Pinocchio: joint 0 is the *universe* (the URDF
+//! root link, fixed in the world), movable joints are 1..`njoints`, in
+//! depth-first order of the URDF tree (children in file order), and each
+//! joint's parent has a smaller index. Every movable joint has one degree
+//! of freedom: joint *i* owns coordinate `i - 1` of `q`, `v`, `tau`.
+//!
+//! Fixed joints are not joints of the model: the links behind them are
+//! merged into the body of the nearest movable ancestor (their inertias are
+//! added) and remain addressable as [`Frame`]s.
+
+mod data;
+mod joint;
+mod urdf;
+
+pub use data::Data;
+pub use joint::{Axis, JointKind, JointModel};
+
+use nalgebra::{DVector, Vector3};
+
+use crate::error::{Error, Result};
+use crate::spatial::{Inertia, Se3};
+
+/// Index of a joint in [`Model`] (0 = universe).
+pub type JointId = usize;
+/// Index of a frame in [`Model::frames`].
+pub type FrameId = usize;
+
+/// What a frame stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameKind {
+    /// A URDF link.
+    Body,
+    /// A movable joint (its frame is the joint frame).
+    Joint,
+    /// A fixed URDF joint.
+    FixedJoint,
+}
+
+/// An operational frame: a link or joint of the URDF, rigidly attached to
+/// the body of joint `parent`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// The URDF name of the link or joint.
+    pub name: String,
+    /// The joint whose body carries the frame (0 = universe).
+    pub parent: JointId,
+    /// Placement of the frame in the parent joint's frame (`jMf`).
+    pub placement: Se3,
+    /// Link, movable joint or fixed joint.
+    pub kind: FrameKind,
+}
+
+/// Joint limits from the URDF, one entry per degree of freedom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limits {
+    /// Lower position limit [rad or m] (−∞ for continuous joints).
+    pub lower: DVector<f64>,
+    /// Upper position limit [rad or m] (+∞ for continuous joints).
+    pub upper: DVector<f64>,
+    /// Velocity limit [rad/s or m/s].
+    pub velocity: DVector<f64>,
+    /// Effort limit [N·m or N].
+    pub effort: DVector<f64>,
+}
+
+/// A kinematic tree of 1-DoF joints with rigid bodies: what the robot is.
+/// Built once (usually from a URDF, see [`Model::from_urdf_file`]) and never
+/// mutated by an algorithm.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// The URDF robot name.
+    pub name: String,
+    /// Number of position coordinates (= `nv`: all joints are 1-DoF).
+    pub nq: usize,
+    /// Number of velocity coordinates.
+    pub nv: usize,
+    /// Number of joints including the universe (`nv + 1`).
+    pub njoints: usize,
+    /// Joint names, `names[0] == "universe"`.
+    pub names: Vec<String>,
+    /// Parent joint of each joint (`parents[0] == 0`).
+    pub parents: Vec<JointId>,
+    /// Motion model of each joint (`joints[0]` is unused).
+    pub joints: Vec<JointModel>,
+    /// Placement of each joint frame in its parent joint frame at q = 0.
+    pub jointPlacements: Vec<Se3>,
+    /// Spatial inertia of each joint's body, in the joint frame.
+    pub inertias: Vec<Inertia>,
+    /// Operational frames: every link and joint of the URDF.
+    pub frames: Vec<Frame>,
+    /// Gravity acceleration in the world frame [m/s²]; default (0, 0, −9.81).
+    pub gravity: Vector3<f64>,
+    /// Joint limits.
+    pub limits: Limits,
+    /// For each joint, the movable joints from the root down to it
+    /// (inclusive), in increasing order. `supports[0]` is empty.
+    pub supports: Vec<Vec<JointId>>,
+}
+
+impl Model {
+    /// Builds a model from URDF text. See [`Model::from_urdf_file`].
+    pub fn from_urdf_str(text: &str) -> Result<Model> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfParse(e.to_string()))?;
+        Model::from_urdf(&robot)
+    }
+
+    /// Builds a model from a URDF file.
+    pub fn from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Model> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        Model::from_urdf_str(&text)
+    }
+
+    /// Builds a model from a parsed URDF. Errors name the offending joint or
+    /// link: unsupported joint types, missing links, loops, several roots,
+    /// negative masses, inertias that are not positive definite.
+    pub fn from_urdf(robot: &urdf_rs::Robot) -> Result<Model> {
+        urdf::build(robot)
+    }
+
+    /// The same model with another gravity vector.
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Model {
+        self.gravity = gravity;
+        self
+    }
+
+    /// Index of the frame named `name` (a URDF link or joint name).
+    pub fn frame_id(&self, name: &str) -> Result<FrameId> {
+        self.frames
+            .iter()
+            .position(|f| f.name == name)
+            .ok_or_else(|| Error::UnknownFrame { name: name.to_string() })
+    }
+
+    /// Index of the movable joint named `name`.
+    pub fn joint_id(&self, name: &str) -> Option<JointId> {
+        self.names.iter().skip(1).position(|n| n == name).map(|i| i + 1)
+    }
+
+    /// Names of the movable joints, in coordinate order.
+    pub fn joint_names(&self) -> &[String] {
+        &self.names[1..]
+    }
+
+    /// Index in `q`/`v` of joint `j` (j ≥ 1).
+    #[inline]
+    pub fn idx_v(&self, j: JointId) -> usize {
+        j - 1
+    }
+
+    /// Checks that a vector has `nv` entries, all finite.
+    pub fn check_vector(&self, what: &'static str, x: &[f64]) -> Result<()> {
+        if x.len() != self.nv {
+            return Err(Error::SizeMismatch { what, got: x.len(), expected: self.nv });
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite { what: what.to_string() });
+        }
+        Ok(())
+    }
+}
