@@ -1,1 +1,119 @@
-fn main() {}
+#![allow(non_snake_case)]
+//! Dynamics benchmarks on the UR5, cycling through 1000 seeded random
+//! states. Compare with Pinocchio's C++ in the same run by
+//! `scripts/bench_compare.sh`, which prints the ratios.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Matrix6xX;
+use task_space_control::algorithms::*;
+use task_space_control::{cli, Data, Model};
+
+struct States {
+    q: Vec<[f64; 6]>,
+    v: Vec<[f64; 6]>,
+    a: Vec<[f64; 6]>,
+    tau: Vec<[f64; 6]>,
+}
+
+fn states(n: usize) -> States {
+    let mut s: u64 = 42;
+    let mut next = move |lo: f64, hi: f64| {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let mut gen = |lo: f64, hi: f64| -> Vec<[f64; 6]> {
+        (0..n).map(|_| std::array::from_fn(|_| next(lo, hi))).collect()
+    };
+    let pi = std::f64::consts::PI;
+    States { q: gen(-pi, pi), v: gen(-2.0, 2.0), a: gen(-5.0, 5.0), tau: gen(-20.0, 20.0) }
+}
+
+fn bench(c: &mut Criterion) {
+    let model = Model::from_urdf_str(cli::UR5_URDF).expect("UR5");
+    let mut data = Data::new(&model);
+    let ee = model.frame_id("ee_link").expect("ee_link");
+    let mut J = Matrix6xX::zeros(model.nv);
+    let s = states(1000);
+    let n = s.q.len();
+    let mut g = c.benchmark_group("dynamics");
+    let mut k = 0usize;
+    let mut next = || {
+        k = (k + 1) % n;
+        k
+    };
+    g.bench_function("fk_frame_jacobian", |b| {
+        b.iter(|| {
+            let i = next();
+            compute_frame_jacobian(&model, &mut data, &s.q[i], ee, ReferenceFrame::LocalWorldAligned, &mut J).unwrap();
+            black_box(&J);
+        })
+    });
+    g.bench_function("jdot_qdot", |b| {
+        b.iter(|| {
+            let i = next();
+            black_box(frame_jdot_qdot(&model, &mut data, &s.q[i], &s.v[i], ee, ReferenceFrame::LocalWorldAligned).unwrap());
+        })
+    });
+    g.bench_function("crba", |b| {
+        b.iter(|| {
+            let i = next();
+            crba(&model, &mut data, &s.q[i]).unwrap();
+            black_box(&data.M);
+        })
+    });
+    g.bench_function("rnea", |b| {
+        b.iter(|| {
+            let i = next();
+            rnea(&model, &mut data, &s.q[i], &s.v[i], &s.a[i]).unwrap();
+            black_box(&data.tau);
+        })
+    });
+    g.bench_function("aba", |b| {
+        b.iter(|| {
+            let i = next();
+            aba(&model, &mut data, &s.q[i], &s.v[i], &s.tau[i]).unwrap();
+            black_box(&data.ddq);
+        })
+    });
+    g.bench_function("nle", |b| {
+        b.iter(|| {
+            let i = next();
+            nonlinear_effects(&model, &mut data, &s.q[i], &s.v[i]).unwrap();
+            black_box(&data.nle);
+        })
+    });
+    g.bench_function("gravity", |b| {
+        b.iter(|| {
+            let i = next();
+            generalized_gravity(&model, &mut data, &s.q[i]).unwrap();
+            black_box(&data.g);
+        })
+    });
+    g.bench_function("all_terms", |b| {
+        b.iter(|| {
+            let i = next();
+            compute_all_terms(&model, &mut data, &s.q[i], &s.v[i]).unwrap();
+            frame_placement(&model, &mut data, ee);
+            frame_jacobian(&model, &data, ee, ReferenceFrame::LocalWorldAligned, &mut J).unwrap();
+            black_box(frame_classical_acceleration(&model, &data, ee, ReferenceFrame::LocalWorldAligned));
+            black_box((&data.M, &data.nle, &J));
+        })
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(2))
+        .sample_size(30);
+    targets = bench
+}
+criterion_main!(benches);

@@ -43,6 +43,7 @@
 #![allow(non_snake_case)]
 
 pub mod algorithms;
+pub mod cli;
 pub mod error;
 pub mod model;
 pub mod spatial;

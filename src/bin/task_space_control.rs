@@ -1,1 +1,31 @@
-fn main() {}
+//! The `task_space_control` command: the lab offline, and dynamics queries.
+
+use std::process::ExitCode;
+
+use task_space_control::cli;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(cmd) = args.first() else {
+        eprint!("{}", cli::USAGE);
+        return ExitCode::from(2);
+    };
+    let rest = &args[1..];
+    let result = match cmd.as_str() {
+        "dynamics" => cli::DynamicsArgs::parse(rest).and_then(|a| cli::dynamics_report(&a)).map(|report| {
+            println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        }),
+        "-h" | "--help" | "help" => {
+            print!("{}", cli::USAGE);
+            Ok(())
+        }
+        other => Err(task_space_control::Error::InvalidInput(format!("unknown command `{other}` (try --help)"))),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
