@@ -1,0 +1,57 @@
+//! Lab 3.6: full 6D task-space inverse dynamics (eq. 26–31):
+//! F_d = p̈_d + Kx(p_d − p) + Dx(ṗ_d − ṗ),
+//! Γ_d = ω̇_d + Ko e_o + Do(ω_d − ω), W_d = [F_d; Γ_d],
+//! Λ = (J M⁻¹ Jᵀ + ρ² I)⁻¹, μ = Jᵀ# h − Λ J̇q̇, τ = Jᵀ(Λ W_d + μ),
+//! with the damped Jᵀ# = (J Jᵀ + ρ² I)⁻¹ J (eq. 24), or both inverses by
+//! SVD with singular values below ρ·σ_max dropped.
+
+use nalgebra::{DVector, Vector3, Vector6};
+
+use super::laws::{write_out, TaskAlgebra};
+use super::linalg::PseudoInverse;
+use super::{Controller, TaskReference, TaskState};
+use crate::error::Result;
+use crate::model::Model;
+use crate::orientation::orientation_error;
+
+/// Lab 3.6.
+pub struct Id6d {
+    kx: Vector3<f64>,
+    dx: Vector3<f64>,
+    ko: Vector3<f64>,
+    do_: Vector3<f64>,
+    mode: PseudoInverse,
+    alg: TaskAlgebra<6>,
+    tau: DVector<f64>,
+}
+
+impl Id6d {
+    /// A controller for `model`.
+    pub fn new(model: &Model, kx: Vector3<f64>, dx: Vector3<f64>, ko: Vector3<f64>, do_: Vector3<f64>, mode: PseudoInverse) -> Self {
+        Self { kx, dx, ko, do_, mode, alg: TaskAlgebra::new(model.nv), tau: DVector::zeros(model.nv) }
+    }
+}
+
+impl Controller for Id6d {
+    fn name(&self) -> &'static str {
+        "id_6d"
+    }
+
+    fn start(&mut self, _model: &Model, _state: &TaskState) -> Result<()> {
+        Ok(())
+    }
+
+    fn compute(&mut self, _model: &Model, s: &TaskState, r: &TaskReference, tau: &mut [f64]) -> Result<()> {
+        let f = r.position.a + self.kx.component_mul(&(r.position.p - s.p)) + self.dx.component_mul(&(r.position.v - s.pd));
+        let eo = orientation_error(&s.R, &r.orientation.R);
+        let g = r.orientation.omega_dot + self.ko.component_mul(&eo) + self.do_.component_mul(&(r.orientation.omega - s.omega));
+        let wd = Vector6::new(f.x, f.y, f.z, g.x, g.y, g.z);
+        self.alg.reflected_inertia(&s.J, s, self.mode)?;
+        self.alg.pinv_transpose(&s.J, self.mode)?;
+        let mu = &self.alg.jt_pinv * &s.data.nle - self.alg.lambda * s.Jdot_qdot;
+        let w = self.alg.lambda * wd + mu;
+        self.tau.fill(0.0);
+        TaskAlgebra::<6>::add_jt(&s.J, &w, &mut self.tau);
+        write_out(&self.tau, tau)
+    }
+}

@@ -1,0 +1,173 @@
+//! Small, allocation-free linear algebra for the control laws: Cholesky
+//! solves with the mass matrix, the reflected inertia Λ, and
+//! pseudo-inverses of a K×n task Jacobian through its K×K Gram matrix.
+
+use nalgebra::{Const, DMatrix, DVector, Dyn, OMatrix, SMatrix, SVector};
+
+use crate::error::{Error, Result};
+
+/// A K×n task Jacobian.
+pub type TaskJacobian<const K: usize> = OMatrix<f64, Const<K>, Dyn>;
+
+/// How to invert a task's Gram matrix J Jᵀ (or J M⁻¹ Jᵀ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PseudoInverse {
+    /// Moore–Penrose pseudo-inverse with numpy's default cut-off
+    /// (singular values below 1e-15·σ_max dropped): `np.linalg.pinv`.
+    Exact,
+    /// Damped least squares: (J Jᵀ + ρ² I)⁻¹ (lab eq. 24, 29).
+    Damped(f64),
+    /// Singular values below `rcond`·σ_max dropped (`np.linalg.pinv(J, rcond)`).
+    Svd(f64),
+}
+
+/// In-place Cholesky factor (lower triangle) of a symmetric positive
+/// definite matrix, for solving with M without allocating.
+#[derive(Debug, Clone)]
+pub struct Cholesky {
+    l: DMatrix<f64>,
+}
+
+impl Cholesky {
+    /// A workspace for n×n matrices.
+    pub fn new(n: usize) -> Self {
+        Self { l: DMatrix::zeros(n, n) }
+    }
+
+    /// Factors `m` (only its lower triangle is read).
+    pub fn factor(&mut self, m: &DMatrix<f64>) -> Result<()> {
+        let n = m.nrows();
+        if self.l.nrows() != n {
+            return Err(Error::SizeMismatch { what: "mass matrix", got: n, expected: self.l.nrows() });
+        }
+        for j in 0..n {
+            let mut d = m[(j, j)];
+            for k in 0..j {
+                d -= self.l[(j, k)] * self.l[(j, k)];
+            }
+            if !(d > 0.0) {
+                return Err(Error::Singular { what: "mass matrix (not positive definite)".into() });
+            }
+            let d = d.sqrt();
+            self.l[(j, j)] = d;
+            for i in j + 1..n {
+                let mut s = m[(i, j)];
+                for k in 0..j {
+                    s -= self.l[(i, k)] * self.l[(j, k)];
+                }
+                self.l[(i, j)] = s / d;
+            }
+        }
+        Ok(())
+    }
+
+    /// Solves M x = b in place (b ← x).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = self.l.nrows();
+        for i in 0..n {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= self.l[(i, k)] * b[k];
+            }
+            b[i] = s / self.l[(i, i)];
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for k in i + 1..n {
+                s -= self.l[(k, i)] * b[k];
+            }
+            b[i] = s / self.l[(i, i)];
+        }
+    }
+
+    /// Solves M x = b for a vector.
+    pub fn solve_vector(&self, b: &mut DVector<f64>) {
+        self.solve_in_place(b.as_mut_slice());
+    }
+}
+
+/// Eigen-decomposition of a symmetric K×K matrix by cyclic Jacobi
+/// rotations: returns (eigenvalues, eigenvectors as columns). Accurate to
+/// machine precision for the small, well-scaled Gram matrices of a task.
+pub fn symmetric_eigen<const K: usize>(a: &SMatrix<f64, K, K>) -> (SVector<f64, K>, SMatrix<f64, K, K>) {
+    let mut m = *a;
+    let mut v = SMatrix::<f64, K, K>::identity();
+    for _sweep in 0..64 {
+        let mut off = 0.0;
+        for p in 0..K {
+            for q in p + 1..K {
+                off += m[(p, q)] * m[(p, q)];
+            }
+        }
+        let scale: f64 = (0..K).map(|i| m[(i, i)] * m[(i, i)]).sum::<f64>() + off;
+        if off <= 1e-34 * scale.max(f64::MIN_POSITIVE) {
+            break;
+        }
+        for p in 0..K {
+            for q in p + 1..K {
+                let apq = m[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (m[(q, q)] - m[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..K {
+                    let mkp = m[(k, p)];
+                    let mkq = m[(k, q)];
+                    m[(k, p)] = c * mkp - s * mkq;
+                    m[(k, q)] = s * mkp + c * mkq;
+                }
+                for k in 0..K {
+                    let mpk = m[(p, k)];
+                    let mqk = m[(q, k)];
+                    m[(p, k)] = c * mpk - s * mqk;
+                    m[(q, k)] = s * mpk + c * mqk;
+                }
+                for k in 0..K {
+                    let vkp = v[(k, p)];
+                    let vkq = v[(k, q)];
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    (SVector::<f64, K>::from_fn(|i, _| m[(i, i)]), v)
+}
+
+/// Inverse of a symmetric positive semi-definite K×K matrix `A` (a Gram
+/// matrix J Jᵀ or J M⁻¹ Jᵀ), regularised by `mode`: `Exact` and
+/// `Svd(rcond)` drop eigen-directions whose singular value √λ is below the
+/// cut-off (rcond·σ_max, numpy's convention), `Damped(ρ)` returns
+/// (A + ρ²I)⁻¹.
+pub fn gram_inverse<const K: usize>(a: &SMatrix<f64, K, K>, mode: PseudoInverse) -> Result<SMatrix<f64, K, K>> {
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(Error::NonFinite { what: "task Gram matrix".into() });
+    }
+    let (rcond, damping) = match mode {
+        PseudoInverse::Exact => (1e-15, 0.0),
+        PseudoInverse::Svd(r) => (r, 0.0),
+        PseudoInverse::Damped(rho) => (0.0, rho * rho),
+    };
+    let (eigenvalues, vectors) = symmetric_eigen(a);
+    let smax = eigenvalues.iter().fold(0.0f64, |m, e| m.max(e.max(0.0).sqrt()));
+    let cut = rcond * smax;
+    let mut inv = SMatrix::<f64, K, K>::zeros();
+    let mut kept = 0;
+    for k in 0..K {
+        let lam = eigenvalues[k].max(0.0) + damping;
+        let s = eigenvalues[k].max(0.0).sqrt();
+        if lam > 0.0 && (damping > 0.0 || s > cut) {
+            let u = vectors.column(k);
+            inv += u * u.transpose() / lam;
+            kept += 1;
+        }
+    }
+    if kept == 0 {
+        return Err(Error::Singular { what: "task Gram matrix (all singular values are zero)".into() });
+    }
+    Ok(inv)
+}
