@@ -15,6 +15,14 @@ fn main() -> ExitCode {
         "dynamics" => cli::DynamicsArgs::parse(rest).and_then(|a| cli::dynamics_report(&a)).map(|report| {
             println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
         }),
+        "run" => cli::RunArgs::parse(rest).and_then(|a| cli::run(&a)).map(|_| ()),
+        "list" => {
+            for (name, text) in task_space_control::experiment::PRESETS {
+                let title = task_space_control::experiment::ExperimentConfig::from_yaml(text, name).map(|c| c.title).unwrap_or_default();
+                println!("{name:<11} {title}");
+            }
+            Ok(())
+        }
         "-h" | "--help" | "help" => {
             print!("{}", cli::USAGE);
             Ok(())

@@ -3,8 +3,10 @@
 //! like the rest; the binary only forwards `std::env::args`.
 
 mod dynamics;
+mod run;
 
 pub use dynamics::{dynamics_report, DynamicsArgs};
+pub use run::{run, RunArgs};
 
 use crate::error::{Error, Result};
 

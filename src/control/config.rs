@@ -28,10 +28,13 @@ pub enum ControllerKind {
     /// 2.2
     CartesianIdSimplified,
     /// 3.1–3.4
+    #[serde(rename = "pd_6d")]
     Pd6d,
     /// 3.5
+    #[serde(rename = "pd_6d_quaternion")]
     Pd6dQuaternion,
     /// 3.6
+    #[serde(rename = "id_6d")]
     Id6d,
 }
 

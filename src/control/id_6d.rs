@@ -2,8 +2,9 @@
 //! F_d = p̈_d + Kx(p_d − p) + Dx(ṗ_d − ṗ),
 //! Γ_d = ω̇_d + Ko e_o + Do(ω_d − ω), W_d = [F_d; Γ_d],
 //! Λ = (J M⁻¹ Jᵀ + ρ² I)⁻¹, μ = Jᵀ# h − Λ J̇q̇, τ = Jᵀ(Λ W_d + μ),
-//! with the damped Jᵀ# = (J Jᵀ + ρ² I)⁻¹ J (eq. 24), or both inverses by
-//! SVD with singular values below ρ·σ_max dropped.
+//! with the damped Jᵀ# = (J Jᵀ + ρ² I)⁻¹ J (eq. 24), or Jᵀ# by SVD with
+//! singular values below ρ·σ_max dropped (`np.linalg.pinv(Jᵀ, ρ)`, the
+//! lab's alternative). Λ is always the damped one of eq. 29.
 
 use nalgebra::{DVector, Vector3, Vector6};
 
@@ -21,6 +22,7 @@ pub struct Id6d {
     ko: Vector3<f64>,
     do_: Vector3<f64>,
     mode: PseudoInverse,
+    rho: f64,
     alg: TaskAlgebra<6>,
     tau: DVector<f64>,
 }
@@ -28,7 +30,11 @@ pub struct Id6d {
 impl Id6d {
     /// A controller for `model`.
     pub fn new(model: &Model, kx: Vector3<f64>, dx: Vector3<f64>, ko: Vector3<f64>, do_: Vector3<f64>, mode: PseudoInverse) -> Self {
-        Self { kx, dx, ko, do_, mode, alg: TaskAlgebra::new(model.nv), tau: DVector::zeros(model.nv) }
+        let rho = match mode {
+            PseudoInverse::Damped(r) | PseudoInverse::Svd(r) => r,
+            PseudoInverse::Exact => 0.0,
+        };
+        Self { kx, dx, ko, do_, mode, rho, alg: TaskAlgebra::new(model.nv), tau: DVector::zeros(model.nv) }
     }
 }
 
@@ -46,7 +52,7 @@ impl Controller for Id6d {
         let eo = orientation_error(&s.R, &r.orientation.R);
         let g = r.orientation.omega_dot + self.ko.component_mul(&eo) + self.do_.component_mul(&(r.orientation.omega - s.omega));
         let wd = Vector6::new(f.x, f.y, f.z, g.x, g.y, g.z);
-        self.alg.reflected_inertia(&s.J, s, self.mode)?;
+        self.alg.reflected_inertia(&s.J, s, PseudoInverse::Damped(self.rho))?;
         self.alg.pinv_transpose(&s.J, self.mode)?;
         let mu = &self.alg.jt_pinv * &s.data.nle - self.alg.lambda * s.Jdot_qdot;
         let w = self.alg.lambda * wd + mu;

@@ -1,6 +1,10 @@
 //! Experiments: everything needed to run an exercise of the lab offline and
 //! record what happened.
 //!
+//! * [`config`] — exercise presets (YAML, built in) and `--set` overrides.
+//! * [`runner`] — the closed loop controller + simulator, step by step.
+//! * [`report`] — a run's outputs: `log.csv`, PNG plots, `metrics.json`,
+//!   and the index of `run all`.
 //! * [`log`] — the per-step log, a column-major [`log::LogBuffer`] filled
 //!   without allocation during a run and written to / read from CSV.
 //! * [`metrics`] — tracking-error, torque and divergence metrics computed
@@ -8,6 +12,12 @@
 //! * [`plot`] — PNG figures (one per quantity, stacked subplots, desired
 //!   drawn dashed under the solid actual trace).
 
+pub mod config;
 pub mod log;
 pub mod metrics;
 pub mod plot;
+pub mod report;
+pub mod runner;
+
+pub use config::{ExperimentConfig, LAB_Q0, LOCOSIM_Q0, PRESETS};
+pub use runner::{run_preset, Experiment, RunOutcome};

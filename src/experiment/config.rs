@@ -1,0 +1,207 @@
+//! An exercise preset: controller, references, initial posture, duration,
+//! simulator settings. YAML, typed, unknown keys refused with the key named.
+//! The presets of the lab live in `config/exercises/*.yaml` and are built
+//! into the binary.
+
+use serde::{Deserialize, Serialize};
+
+use crate::cli::parse_vector;
+use crate::control::{ControllerConfig, ControllerKind, NullSpace, PseudoInverseKind};
+use crate::error::{Error, Result};
+use crate::sim::SimConfig;
+use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
+
+/// The lab text's initial posture (eq. 23 belongs to it).
+pub const LAB_Q0: [f64; 6] = [0.0, -1.0, 1.0, 0.5, 0.0, 0.5];
+/// The current locosim lab's initial posture.
+pub const LOCOSIM_Q0: [f64; 6] = [0.0, -1.0, 1.0, 0.5, 0.4, 0.5];
+
+/// One exercise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Exercise name (`1.4`, `3.2-random`, ...).
+    pub exercise: String,
+    /// A one-line description.
+    #[serde(default)]
+    pub title: String,
+    /// The control law and its gains.
+    pub controller: ControllerConfig,
+    /// The position reference of the frame origin.
+    #[serde(default)]
+    pub position: PositionReferenceConfig,
+    /// The orientation reference (6D laws); default: hold the initial one.
+    #[serde(default = "hold")]
+    pub orientation: OrientationReferenceConfig,
+    /// Initial joint positions, also the postural target.
+    #[serde(default = "lab_q0")]
+    pub q0: Vec<f64>,
+    /// Simulated time (s).
+    #[serde(default = "five")]
+    pub duration: f64,
+    /// The controlled frame.
+    #[serde(default = "ee_link")]
+    pub frame: String,
+    /// Simulator settings (dt, external force, torque limits).
+    #[serde(default)]
+    pub sim: SimConfig,
+}
+
+fn hold() -> OrientationReferenceConfig {
+    OrientationReferenceConfig::Hold(Default::default())
+}
+fn lab_q0() -> Vec<f64> {
+    LAB_Q0.to_vec()
+}
+fn five() -> f64 {
+    5.0
+}
+fn ee_link() -> String {
+    "ee_link".into()
+}
+
+/// The lab's presets: (name, YAML text), in lab order.
+pub const PRESETS: &[(&str, &str)] = &[
+    ("1.3", include_str!("../../config/exercises/1.3.yaml")),
+    ("1.4", include_str!("../../config/exercises/1.4.yaml")),
+    ("1.5", include_str!("../../config/exercises/1.5.yaml")),
+    ("1.6", include_str!("../../config/exercises/1.6.yaml")),
+    ("1.7", include_str!("../../config/exercises/1.7.yaml")),
+    ("2.1", include_str!("../../config/exercises/2.1.yaml")),
+    ("2.2", include_str!("../../config/exercises/2.2.yaml")),
+    ("2.3", include_str!("../../config/exercises/2.3.yaml")),
+    ("3.1", include_str!("../../config/exercises/3.1.yaml")),
+    ("3.2", include_str!("../../config/exercises/3.2.yaml")),
+    ("3.2-random", include_str!("../../config/exercises/3.2-random.yaml")),
+    ("3.3", include_str!("../../config/exercises/3.3.yaml")),
+    ("3.4", include_str!("../../config/exercises/3.4.yaml")),
+    ("3.5", include_str!("../../config/exercises/3.5.yaml")),
+    ("3.6", include_str!("../../config/exercises/3.6.yaml")),
+];
+
+/// Names of the presets.
+pub fn preset_names() -> Vec<&'static str> {
+    PRESETS.iter().map(|(n, _)| *n).collect()
+}
+
+impl ExperimentConfig {
+    /// Parses YAML; `source` names it in errors.
+    pub fn from_yaml(text: &str, source: &str) -> Result<Self> {
+        let cfg: ExperimentConfig = serde_yaml::from_str(text).map_err(|e| Error::Config(format!("{source}: {e}")))?;
+        Ok(cfg)
+    }
+
+    /// A built-in preset, or a YAML file if `name` is a path that exists.
+    pub fn preset(name: &str) -> Result<Self> {
+        if let Some((_, text)) = PRESETS.iter().find(|(n, _)| *n == name) {
+            return Self::from_yaml(text, &format!("preset {name}"));
+        }
+        let path = std::path::Path::new(name);
+        if path.extension().is_some_and(|e| e == "yaml" || e == "yml") {
+            let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+            return Self::from_yaml(&text, name);
+        }
+        Err(Error::Config(format!("unknown exercise `{name}` (known: {}, or a .yaml file)", preset_names().join(" "))))
+    }
+
+    /// Checks values that serde cannot.
+    pub fn validate(&self, nv: usize) -> Result<()> {
+        self.controller.validate(nv)?;
+        self.position.validate()?;
+        self.orientation.validate()?;
+        self.sim.validate()?;
+        if self.q0.len() != nv || self.q0.iter().any(|x| !x.is_finite()) {
+            return Err(Error::Config(format!("`q0` = {:?} must have {nv} finite entries", self.q0)));
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return Err(Error::Config(format!("`duration` = {} must be finite and > 0", self.duration)));
+        }
+        Ok(())
+    }
+
+    /// Number of simulation steps.
+    pub fn steps(&self) -> usize {
+        (self.duration / self.sim.dt).round() as usize
+    }
+
+    /// Applies one `NAME=VALUE` override (the runner's `--set`, the
+    /// controller node's params). 3-vector gains accept one number.
+    pub fn set(&mut self, assignment: &str) -> Result<()> {
+        let (name, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| Error::Config(format!("`{assignment}` is not NAME=VALUE")))?;
+        self.set_value(name.trim(), value.trim())
+    }
+
+    /// Applies one override given as name and text value.
+    pub fn set_value(&mut self, name: &str, value: &str) -> Result<()> {
+        let nums = || parse_vector(name, value).map_err(|e| Error::Config(e.to_string()));
+        let v3 = || -> Result<[f64; 3]> {
+            let v = nums()?;
+            match v.len() {
+                1 => Ok([v[0]; 3]),
+                3 => Ok([v[0], v[1], v[2]]),
+                n => Err(Error::Config(format!("`{name}` takes 1 or 3 numbers, got {n}"))),
+            }
+        };
+        let scalar = || -> Result<f64> {
+            let v = nums()?;
+            if v.len() != 1 {
+                return Err(Error::Config(format!("`{name}` takes one number, got {}", v.len())));
+            }
+            Ok(v[0])
+        };
+        let g = &mut self.controller.gains;
+        match name {
+            "q0" => self.q0 = nums()?,
+            "kx" => g.kx = v3()?,
+            "dx" => g.dx = v3()?,
+            "ko" => g.ko = v3()?,
+            "do" => g.do_ = v3()?,
+            "kq" => g.kq = nums()?,
+            "dq" => g.dq = nums()?,
+            "kp" => g.kp = nums()?,
+            "kd" => g.kd = nums()?,
+            "rho" => self.controller.rho = scalar()?,
+            "duration" => self.duration = scalar()?,
+            "dt" => self.sim.dt = scalar()?,
+            "ext_force" => {
+                let f = nums()?;
+                if f.len() != 3 {
+                    return Err(Error::Config(format!("`ext_force` takes 3 numbers, got {}", f.len())));
+                }
+                self.sim.ext_force = [f[0], f[1], f[2]];
+            }
+            "ext_force_start" => self.sim.ext_force_start = scalar()?,
+            "torque_limits" => {
+                self.sim.torque_limits = match value {
+                    "true" | "1" => true,
+                    "false" | "0" => false,
+                    _ => return Err(Error::Config(format!("`torque_limits` takes true or false, got `{value}`"))),
+                }
+            }
+            "controller" => self.controller.kind = ControllerKind::from_name(value)?,
+            "pseudo_inverse" => {
+                self.controller.pseudo_inverse = match value {
+                    "damped" => PseudoInverseKind::Damped,
+                    "svd" => PseudoInverseKind::Svd,
+                    _ => return Err(Error::Config(format!("`pseudo_inverse` takes damped or svd, got `{value}`"))),
+                }
+            }
+            "null_space" => {
+                self.controller.null_space = match value {
+                    "lab" => NullSpace::Lab,
+                    "dynamically_consistent" => NullSpace::DynamicallyConsistent,
+                    _ => return Err(Error::Config(format!("`null_space` takes lab or dynamically_consistent, got `{value}`"))),
+                }
+            }
+            "frame" => self.frame = value.to_string(),
+            _ => {
+                return Err(Error::Config(format!(
+                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits controller pseudo_inverse null_space frame)"
+                )))
+            }
+        }
+        Ok(())
+    }
+}
