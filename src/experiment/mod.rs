@@ -2,6 +2,8 @@
 //! record what happened.
 //!
 //! * [`config`] — exercise presets (YAML, built in) and `--set` overrides.
+//! * [`session`] — controller + references ticked from joint states,
+//!   switchable at run time (shared by the runner and the ROS node).
 //! * [`runner`] — the closed loop controller + simulator, step by step.
 //! * [`report`] — a run's outputs: `log.csv`, PNG plots, `metrics.json`,
 //!   and the index of `run all`.
@@ -18,6 +20,8 @@ pub mod metrics;
 pub mod plot;
 pub mod report;
 pub mod runner;
+pub mod session;
 
 pub use config::{ExperimentConfig, LAB_Q0, LOCOSIM_Q0, PRESETS};
 pub use runner::{run_preset, Experiment, RunOutcome};
+pub use session::ControlSession;

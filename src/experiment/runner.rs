@@ -2,40 +2,31 @@
 //! simulator at dt, every step is logged (values at the start of the step),
 //! and the run stops early if the arm diverges.
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::Vector3;
 
 use super::config::ExperimentConfig;
 use super::log::{lab_log_header, LogBuffer};
-use crate::control::{Controller, TaskReference, TaskState};
+use super::session::ControlSession;
+use crate::control::{TaskReference, TaskState};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::orientation::{orientation_error, rot2eul, Unwrapper};
 use crate::sim::{SimState, Simulator};
-use crate::trajectory::{AngularSample, OrientationReference, PositionReference};
+use crate::trajectory::AngularSample;
 
 /// Joint speed beyond which a run counts as diverged (rad/s).
 pub const DIVERGED_JOINT_SPEED: f64 = 1e3;
 
-/// A built exercise: model, controller, references, simulator and state.
+/// A built exercise: a [`ControlSession`] closing the loop on the
+/// simulator, and the simulated state.
 pub struct Experiment {
-    /// The configuration it was built from.
-    pub config: ExperimentConfig,
-    /// The robot.
-    pub model: Model,
-    /// The controlled frame's state, updated every tick.
-    pub task: TaskState,
-    /// The control law.
-    pub controller: Box<dyn Controller>,
-    /// Position reference.
-    pub position: Box<dyn PositionReference>,
-    /// Orientation reference.
-    pub orientation: Box<dyn OrientationReference>,
+    /// The controller, references and task state.
+    pub session: ControlSession,
     /// The simulator workspace.
     pub sim: Simulator,
     /// The simulated state.
     pub state: SimState,
     unwrapper: Unwrapper,
-    tau: DVector<f64>,
     row: Vec<f64>,
     /// Why the run stopped early, if it did.
     pub diverged: Option<String>,
@@ -53,63 +44,56 @@ pub struct RunOutcome {
 impl Experiment {
     /// Builds the exercise for `model`; checks the whole configuration.
     pub fn new(model: Model, config: ExperimentConfig) -> Result<Self> {
-        config.validate(model.nv)?;
-        let frame = model.frame_id(&config.frame)?;
-        let mut task = TaskState::new(&model, frame);
-        let zero = vec![0.0; model.nv];
-        task.update(&model, &config.q0, &zero)?;
-        let position = config.position.build(task.p)?;
-        let orientation = config.orientation.build(task.R)?;
-        let mut controller = config.controller.build(&model, &config.q0)?;
-        controller.start(&model, &task)?;
-        let sim = Simulator::new(&model, frame, config.sim.clone())?;
-        let state = SimState::at_rest(&config.q0);
-        let n = model.nv;
-        let width = lab_log_header(n).len();
-        Ok(Self {
-            unwrapper: Unwrapper::default(),
-            tau: DVector::zeros(n),
-            row: vec![0.0; width],
-            diverged: None,
-            config,
-            model,
-            task,
-            controller,
-            position,
-            orientation,
-            sim,
-            state,
-        })
+        let session = ControlSession::new(model, config)?;
+        let sim = Simulator::new(&session.model, session.task.frame, session.config.sim.clone())?;
+        let state = SimState::at_rest(&session.config.q0);
+        let width = lab_log_header(session.model.nv).len();
+        Ok(Self { session, sim, state, unwrapper: Unwrapper::default(), row: vec![0.0; width], diverged: None })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ExperimentConfig {
+        &self.session.config
+    }
+
+    /// The robot.
+    pub fn model(&self) -> &Model {
+        &self.session.model
+    }
+
+    /// The controlled frame's state at the last step.
+    pub fn task(&self) -> &TaskState {
+        &self.session.task
     }
 
     /// An empty log with room for the whole run.
     pub fn new_log(&self) -> Result<LogBuffer> {
-        LogBuffer::with_capacity(&lab_log_header(self.model.nv), self.config.steps() + 1)
+        LogBuffer::with_capacity(&lab_log_header(self.session.model.nv), self.session.config.steps() + 1)
     }
 
     /// The reference at time t.
     pub fn reference(&self, t: f64) -> TaskReference {
-        TaskReference { t, position: self.position.sample(t), orientation: self.orientation.sample(t) }
+        self.session.reference(t)
     }
 
     /// One control tick and one simulation step; appends the row of the
     /// step's start to `log`. Allocation-free.
     pub fn step(&mut self, log: &mut LogBuffer) -> Result<()> {
         let t = self.state.t;
-        self.task.update(&self.model, self.state.q.as_slice(), self.state.v.as_slice())?;
-        let r = self.reference(t);
-        self.controller.compute(&self.model, &self.task, &r, self.tau.as_mut_slice())?;
-        self.fill_row(&r);
+        self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice())?;
+        self.fill_row();
         log.push_row(&self.row)?;
-        self.sim.step(&self.model, &mut self.state, self.tau.as_slice())?;
+        self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice())?;
         Ok(())
     }
 
-    fn fill_row(&mut self, r: &TaskReference) {
-        let s = &self.task;
-        let n = self.model.nv;
+    fn fill_row(&mut self) {
+        let s = &self.session.task;
+        let Some(r) = self.session.last_reference() else { return };
+        let tau = self.session.torque();
+        let n = self.session.model.nv;
         let rpy = rot2eul(&s.R);
-        let six_d = self.config.controller.kind.is_6d();
+        let six_d = self.session.config.controller.kind.is_6d();
         let (rpy_des, eo) = if six_d {
             (r.orientation.rpy, orientation_error(&s.R, &r.orientation.R))
         } else {
@@ -128,7 +112,7 @@ impl Experiment {
         row[20..23].copy_from_slice(eo.as_slice());
         row[23..23 + n].copy_from_slice(self.state.q.as_slice());
         row[23 + n..23 + 2 * n].copy_from_slice(self.state.v.as_slice());
-        row[23 + 2 * n..23 + 3 * n].copy_from_slice(self.tau.as_slice());
+        row[23 + 2 * n..23 + 3 * n].copy_from_slice(tau.as_slice());
     }
 
     /// Runs to the configured duration, or until the arm diverges (a
@@ -136,7 +120,7 @@ impl Experiment {
     /// [`DIVERGED_JOINT_SPEED`]); `progress(step, total)` is called every
     /// 500 steps.
     pub fn run(&mut self, log: &mut LogBuffer, mut progress: impl FnMut(usize, usize)) -> RunOutcome {
-        let total = self.config.steps();
+        let total = self.session.config.steps();
         let mut done = 0;
         for k in 0..total {
             if let Err(e) = self.step(log) {

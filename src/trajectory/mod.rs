@@ -23,6 +23,7 @@ mod euler_setpoint;
 mod fixed_rotation;
 mod roll_sine;
 mod sine;
+mod smooth_target;
 mod step;
 
 pub use config::{
@@ -34,6 +35,7 @@ pub use euler_setpoint::EulerSetpoint;
 pub use fixed_rotation::FixedRotation;
 pub use roll_sine::RollSine;
 pub use sine::Sine;
+pub use smooth_target::SmoothTarget;
 pub use step::Step;
 
 use nalgebra::{Matrix3, Vector3};

@@ -1,0 +1,125 @@
+//! A control session: one exercise's controller and references, ticked from
+//! measured joint states. The offline runner and the ROS controller node
+//! both drive the arm through this type, so they compute the same torques.
+//!
+//! [`ControlSession::reconfigure`] switches controller, gains or references
+//! between two ticks: the new controller is built and started from the
+//! current state first, and only if that succeeds does it replace the
+//! running one (bumpless, and a bad setting leaves the old one running).
+
+use nalgebra::{DVector, Matrix3, Vector3};
+
+use super::config::ExperimentConfig;
+use crate::control::{Controller, TaskReference, TaskState};
+use crate::error::Result;
+use crate::model::Model;
+use crate::trajectory::{OrientationReference, PositionReference, SmoothTarget};
+
+/// Controller + references + the controlled frame's state.
+pub struct ControlSession {
+    /// The robot.
+    pub model: Model,
+    /// The configuration in force.
+    pub config: ExperimentConfig,
+    /// The controlled frame's state at the last tick.
+    pub task: TaskState,
+    controller: Box<dyn Controller>,
+    position: Box<dyn PositionReference>,
+    orientation: Box<dyn OrientationReference>,
+    target: Option<SmoothTarget>,
+    /// Initial pose of the frame (at q0), around which references are built.
+    pub p0: Vector3<f64>,
+    /// Initial orientation of the frame.
+    pub R0: Matrix3<f64>,
+    tau: DVector<f64>,
+    last: Option<TaskReference>,
+    ticked: bool,
+}
+
+impl ControlSession {
+    /// Builds the session; the state starts at q0 at rest.
+    pub fn new(model: Model, config: ExperimentConfig) -> Result<Self> {
+        config.validate(model.nv)?;
+        let frame = model.frame_id(&config.frame)?;
+        let mut task = TaskState::new(&model, frame);
+        task.update(&model, &config.q0, &vec![0.0; model.nv])?;
+        let (p0, R0) = (task.p, task.R);
+        let position = config.position.build(p0)?;
+        let orientation = config.orientation.build(R0)?;
+        let mut controller = config.controller.build(&model, &config.q0)?;
+        controller.start(&model, &task)?;
+        let n = model.nv;
+        Ok(Self { model, config, task, controller, position, orientation, target: None, p0, R0, tau: DVector::zeros(n), last: None, ticked: false })
+    }
+
+    /// The reference at time t (the smooth target, once one was set).
+    pub fn reference(&self, t: f64) -> TaskReference {
+        match &self.target {
+            Some(m) => TaskReference { t, position: PositionReference::sample(m, t), orientation: OrientationReference::sample(m, t) },
+            None => TaskReference { t, position: self.position.sample(t), orientation: self.orientation.sample(t) },
+        }
+    }
+
+    /// The reference used at the last tick.
+    pub fn last_reference(&self) -> Option<&TaskReference> {
+        self.last.as_ref()
+    }
+
+    /// The name of the running law.
+    pub fn controller_name(&self) -> &'static str {
+        self.controller.name()
+    }
+
+    /// One tick: state update, reference, torques (returned). Allocation-free.
+    pub fn tick(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&DVector<f64>> {
+        self.task.update(&self.model, q, v)?;
+        self.ticked = true;
+        let r = self.reference(t);
+        self.controller.compute(&self.model, &self.task, &r, self.tau.as_mut_slice())?;
+        self.last = Some(r);
+        Ok(&self.tau)
+    }
+
+    /// The torques of the last tick.
+    pub fn torque(&self) -> &DVector<f64> {
+        &self.tau
+    }
+
+    /// Switches to `config` between two ticks. Everything is built and the
+    /// new controller started from the current state before anything is
+    /// replaced; on error the running controller stays and the error names
+    /// the bad value. References are rebuilt only if they changed (around
+    /// the same initial pose, so the task continues).
+    pub fn reconfigure(&mut self, config: ExperimentConfig) -> Result<()> {
+        config.validate(self.model.nv)?;
+        if config.frame != self.config.frame {
+            return Err(crate::Error::Config(format!("the controlled frame cannot change while running (`{}`)", config.frame)));
+        }
+        let position = if config.position != self.config.position { Some(config.position.build(self.p0)?) } else { None };
+        let orientation = if config.orientation != self.config.orientation { Some(config.orientation.build(self.R0)?) } else { None };
+        let mut controller = config.controller.build(&self.model, &config.q0)?;
+        controller.start(&self.model, &self.task)?;
+        self.controller = controller;
+        if let Some(p) = position {
+            self.position = p;
+            self.target = None;
+        }
+        if let Some(o) = orientation {
+            self.orientation = o;
+            self.target = None;
+        }
+        self.config = config;
+        Ok(())
+    }
+
+    /// Moves the reference smoothly (minimum jerk over `duration` s) from
+    /// where it is at `t` to the pose (p, R).
+    pub fn set_target(&mut self, t: f64, p: Vector3<f64>, R: Matrix3<f64>, duration: f64) -> Result<()> {
+        if p.iter().chain(R.iter()).any(|x| !x.is_finite()) || !(duration.is_finite() && duration > 0.0) {
+            return Err(crate::Error::InvalidInput("target pose and duration must be finite, duration > 0".into()));
+        }
+        let now = self.reference(t);
+        self.target = Some(SmoothTarget::new(t, duration, now.position.p, now.orientation.R, p, R));
+        Ok(())
+    }
+}
