@@ -50,6 +50,7 @@ pub mod spatial;
 
 pub mod control;
 pub mod experiment;
+pub mod interface;
 pub mod orientation;
 pub mod sim;
 pub mod trajectory;
