@@ -3,7 +3,8 @@
 //!
 //! Joints are indexed as in Pinocchio: joint 0 is the *universe* (the URDF
 //! root link, fixed in the world), movable joints are 1..`njoints`, in
-//! depth-first order of the URDF tree (children in file order), and each
+//! depth-first order of the URDF tree (a link's child joints by name, as
+//! Pinocchio orders them through urdfdom), and each
 //! joint's parent has a smaller index. Every movable joint has one degree
 //! of freedom: joint *i* owns coordinate `i - 1` of `q`, `v`, `tau`.
 //!

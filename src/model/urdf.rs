@@ -94,6 +94,11 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         parent_joint[c] = Some(ji);
         child_joints[p].push(ji);
     }
+    // Children in the order Pinocchio (through urdfdom's map of joints)
+    // visits them: by joint name.
+    for children in &mut child_joints {
+        children.sort_by(|a, b| robot.joints[*a].name.cmp(&robot.joints[*b].name));
+    }
     let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
     if roots.len() != 1 {
         // With every link having at most one parent, zero roots means a cycle.
