@@ -171,3 +171,68 @@ pub fn gram_inverse<const K: usize>(a: &SMatrix<f64, K, K>, mode: PseudoInverse)
     }
     Ok(inv)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, Matrix3x6, Matrix6};
+
+    fn jacobian() -> Matrix3x6<f64> {
+        Matrix3x6::new(-0.19, 0.27, -0.08, -0.08, 0.07, 0.0, 0.58, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -0.58, -0.35, 0.05, -0.04, 0.0)
+    }
+
+    #[test]
+    fn jacobi_eigen_reconstructs_the_matrix() {
+        let j = jacobian();
+        let a = j * j.transpose();
+        let (l, v) = symmetric_eigen(&a);
+        let rec = v * Matrix3::from_diagonal(&l) * v.transpose();
+        assert!((rec - a).norm() < 1e-14, "{}", (rec - a).norm());
+        assert!((v.transpose() * v - Matrix3::identity()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn exact_gram_inverse_gives_the_moore_penrose_pseudo_inverse() {
+        let j = jacobian();
+        let inv = gram_inverse(&(j * j.transpose()), PseudoInverse::Exact).unwrap();
+        let pinv = j.transpose() * inv; // J# (6×3)
+        // Penrose conditions.
+        assert!((j * pinv * j - j).norm() < 1e-12);
+        assert!((pinv * j * pinv - pinv).norm() < 1e-12);
+        assert!(((j * pinv).transpose() - j * pinv).norm() < 1e-12);
+        let svd = j.pseudo_inverse(1e-15).unwrap();
+        assert!((svd - pinv).norm() < 1e-12);
+    }
+
+    #[test]
+    fn damped_and_threshold_inverses_agree_away_from_zero_and_drop_the_null_direction() {
+        // A rank-5 6×6 Gram matrix: damped (ρ = 1e-4) and SVD threshold agree.
+        let mut b = Matrix6::<f64>::identity();
+        b[(5, 5)] = 0.0;
+        b[(0, 1)] = 0.3;
+        let a = b * b.transpose();
+        let d = gram_inverse(&a, PseudoInverse::Damped(1e-4)).unwrap();
+        let s = gram_inverse(&a, PseudoInverse::Svd(1e-4)).unwrap();
+        let e = gram_inverse(&a, PseudoInverse::Exact).unwrap();
+        // Damped: the null direction gets 1/ρ²; threshold: 0.
+        assert!((d[(5, 5)] - 1e8).abs() < 1.0);
+        assert!(s[(5, 5)].abs() < 1e-12 && e[(5, 5)].abs() < 1e-12);
+        let mut d5 = d;
+        d5[(5, 5)] = 0.0;
+        assert!((d5 - s).norm() < 1e-6 * s.norm());
+    }
+
+    #[test]
+    fn cholesky_solves_with_a_spd_matrix() {
+        let m = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
+        let mut c = Cholesky::new(3);
+        c.factor(&m).unwrap();
+        let mut b = DVector::from_vec(vec![1.0, -2.0, 0.5]);
+        let want = m.clone().lu().solve(&b).unwrap();
+        c.solve_vector(&mut b);
+        assert!((b - want).norm() < 1e-14);
+        let bad = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        let mut c2 = Cholesky::new(2);
+        assert!(c2.factor(&bad).is_err());
+    }
+}
