@@ -46,7 +46,7 @@ fn run() -> Result<(), String> {
         "sim_node: exercise={} controller={} mode={} rate={} Hz",
         param_string("~exercise", ""),
         param_string("~controller", ""),
-        param_string("~mode", "realtime"),
+        param_string("~mode", "lockstep"),
         rate
     );
 

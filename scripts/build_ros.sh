@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Build the ROS nodes (release, `ros` feature) and refresh the catkin-style
+# folder roslaunch and rostest take them from:
+#
+#   <target>/devel/.catkin                      empty marker: a catkin workspace
+#   <target>/devel/lib/task_space_control/NAME  -> ../../../release/NAME
+#
+# `source setup.bash` puts <target>/devel on CMAKE_PREFIX_PATH; roslaunch
+# looks in <ws>/lib/<pkg>/ of such workspaces before it searches the package
+# folder, so `<node pkg="task_space_control" type="sim_node">` always runs
+# the release binary, never a stale target/debug one.
+#
+# <target> is $CARGO_TARGET_DIR, or target/ in the repository.
+# Extra arguments go to cargo (for example --locked or -j1).
+set -euo pipefail
+
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+# A relative CARGO_TARGET_DIR is relative to the caller's folder, as for cargo.
+target="${CARGO_TARGET_DIR:-$repo/target}"
+case "$target" in
+  /*) ;;
+  *) target="$PWD/$target" ;;
+esac
+export CARGO_TARGET_DIR="$target"
+cd "$repo"
+
+# Cargo prints one JSON line per artifact on stdout; compiler messages still
+# go to the terminal. The executables built are exactly the binaries to link.
+json="$(cargo build --release --features ros --bins \
+  --message-format=json-render-diagnostics "$@")"
+
+executables="$(printf '%s\n' "$json" \
+  | grep -o '"executable":"[^"]*"' \
+  | sed -e 's/^"executable":"//' -e 's/"$//' \
+  | sort -u)"
+if [ -z "$executables" ]; then
+  echo "build_ros.sh: cargo reported no executables" >&2
+  exit 1
+fi
+
+lib="$target/devel/lib/task_space_control"
+mkdir -p "$lib"
+: > "$target/devel/.catkin"
+# Drop the links of an earlier build (a binary may have been renamed).
+find "$lib" -maxdepth 1 -type l -delete
+
+while IFS= read -r exe; do
+  name="$(basename "$exe")"
+  if [ "$exe" -ef "$target/release/$name" ]; then
+    ln -s "../../../release/$name" "$lib/$name"
+  else
+    ln -s "$exe" "$lib/$name"
+  fi
+  echo "linked $lib/$name"
+done <<< "$executables"

@@ -1,0 +1,57 @@
+# Source this file (from any folder) to get a shell where
+#   roslaunch task_space_control ur5.launch
+#   rostest task_space_control smoke.test
+# work with Debian 12's ROS 1 packages (no /opt/ros, no catkin build).
+# Build the nodes first with scripts/build_ros.sh.
+#
+# It sets, keeping anything that is already set unless said otherwise:
+#   ROS_PACKAGE_PATH   this repository prepended (Debian's rospkg adds /usr/share)
+#   CMAKE_PREFIX_PATH  <target>/devel prepended: the catkin-style folder whose
+#                      lib/task_space_control/ links to the release binaries
+#   ROS_MASTER_URI     http://localhost:11311 if unset
+#   ROS_HOSTNAME       localhost, unless ROS_IP or ROS_HOSTNAME is set, so that
+#                      nodes advertise the loopback address
+#   ROS_HOME           <target>/ros_home if unset (logs, test results)
+# <target> is $CARGO_TARGET_DIR if set, else target/ in this repository.
+# shellcheck shell=bash
+
+if [ -z "${BASH_VERSION:-}" ]; then
+  echo "setup.bash: source this file from bash" >&2
+  return 1 2>/dev/null || exit 1
+fi
+if [ "${BASH_SOURCE[0]}" = "$0" ]; then
+  echo "setup.bash: source this file ('source setup.bash'), do not run it" >&2
+  exit 1
+fi
+
+_tsc_repo="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+_tsc_target="${CARGO_TARGET_DIR:-$_tsc_repo/target}"
+case "$_tsc_target" in
+  /*) ;;
+  *) _tsc_target="$PWD/$_tsc_target" ;;
+esac
+
+# Prepend $2 to the colon-separated variable named $1 unless already there.
+_tsc_prepend() {
+  local current="${!1:-}"
+  case ":$current:" in
+    *":$2:"*) ;;
+    *) export "$1=$2${current:+:$current}" ;;
+  esac
+}
+
+_tsc_prepend ROS_PACKAGE_PATH "$_tsc_repo"
+_tsc_prepend CMAKE_PREFIX_PATH "$_tsc_target/devel"
+
+export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
+if [ -z "${ROS_IP:-}" ] && [ -z "${ROS_HOSTNAME:-}" ]; then
+  export ROS_HOSTNAME=localhost
+fi
+export ROS_HOME="${ROS_HOME:-$_tsc_target/ros_home}"
+
+if [ ! -x "$_tsc_target/devel/lib/task_space_control/sim_node" ]; then
+  echo "setup.bash: the ROS nodes are not built yet; run $_tsc_repo/scripts/build_ros.sh" >&2
+fi
+
+unset -f _tsc_prepend
+unset _tsc_repo _tsc_target
