@@ -12,8 +12,9 @@ pub type TaskJacobian<const K: usize> = OMatrix<f64, Const<K>, Dyn>;
 /// How to invert a task's Gram matrix J Jᵀ (or J M⁻¹ Jᵀ).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PseudoInverse {
-    /// Moore–Penrose pseudo-inverse with numpy's default cut-off
-    /// (singular values below 1e-15·σ_max dropped): `np.linalg.pinv`.
+    /// Moore–Penrose pseudo-inverse (`np.linalg.pinv`): the inverse when
+    /// J has full row rank, rank-deficient directions dropped (see
+    /// [`EXACT_EIGEN_FLOOR`]).
     Exact,
     /// Damped least squares: (J Jᵀ + ρ² I)⁻¹ (lab eq. 24, 29).
     Damped(f64),
@@ -138,29 +139,106 @@ pub fn symmetric_eigen<const K: usize>(a: &SMatrix<f64, K, K>) -> (SVector<f64, 
     (SVector::<f64, K>::from_fn(|i, _| m[(i, i)]), v)
 }
 
+/// Inverse of a symmetric positive definite K×K matrix by Cholesky, or
+/// None if it is not (numerically) positive definite or its pivots spread
+/// over more than `min_ratio` (a cheap conditioning check).
+pub fn spd_inverse<const K: usize>(a: &SMatrix<f64, K, K>, min_ratio: f64) -> Option<SMatrix<f64, K, K>> {
+    let mut l = SMatrix::<f64, K, K>::zeros();
+    let (mut dmin, mut dmax) = (f64::INFINITY, 0.0f64);
+    for j in 0..K {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        dmin = dmin.min(d);
+        dmax = dmax.max(d);
+        let d = d.sqrt();
+        l[(j, j)] = d;
+        for i in j + 1..K {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = s / d;
+        }
+    }
+    if dmin < min_ratio * dmax {
+        return None;
+    }
+    // A⁻¹ column by column: L Lᵀ x = e_c.
+    let mut inv = SMatrix::<f64, K, K>::zeros();
+    for c in 0..K {
+        let mut x = SVector::<f64, K>::zeros();
+        x[c] = 1.0;
+        for i in 0..K {
+            let mut s = x[i];
+            for k in 0..i {
+                s -= l[(i, k)] * x[k];
+            }
+            x[i] = s / l[(i, i)];
+        }
+        for i in (0..K).rev() {
+            let mut s = x[i];
+            for k in i + 1..K {
+                s -= l[(k, i)] * x[k];
+            }
+            x[i] = s / l[(i, i)];
+        }
+        inv.set_column(c, &x);
+    }
+    Some((inv + inv.transpose()) * 0.5)
+}
+
+/// Relative eigenvalue floor of [`PseudoInverse::Exact`]: through the Gram
+/// matrix A = J Jᵀ, rounding leaves eigenvalues of order ε·λ_max in the
+/// null space of a rank-deficient J, so directions with λ < 1e-14·λ_max
+/// (σ < 1e-7·σ_max) are treated as singular.
+pub const EXACT_EIGEN_FLOOR: f64 = 1e-14;
+
 /// Inverse of a symmetric positive semi-definite K×K matrix `A` (a Gram
-/// matrix J Jᵀ or J M⁻¹ Jᵀ), regularised by `mode`: `Exact` and
-/// `Svd(rcond)` drop eigen-directions whose singular value √λ is below the
-/// cut-off (rcond·σ_max, numpy's convention), `Damped(ρ)` returns
-/// (A + ρ²I)⁻¹.
+/// matrix J Jᵀ or J M⁻¹ Jᵀ), regularised by `mode`:
+/// * `Damped(ρ)`: (A + ρ²I)⁻¹ (by Cholesky);
+/// * `Exact`: A⁻¹ when A is well conditioned (by Cholesky), else the
+///   pseudo-inverse dropping eigen-directions below [`EXACT_EIGEN_FLOOR`];
+/// * `Svd(rcond)`: the pseudo-inverse dropping directions whose singular
+///   value √λ is below rcond·σ_max (numpy's `pinv` convention).
 pub fn gram_inverse<const K: usize>(a: &SMatrix<f64, K, K>, mode: PseudoInverse) -> Result<SMatrix<f64, K, K>> {
     if a.iter().any(|x| !x.is_finite()) {
         return Err(Error::NonFinite { what: "task Gram matrix".into() });
     }
-    let (rcond, damping) = match mode {
-        PseudoInverse::Exact => (1e-15, 0.0),
-        PseudoInverse::Svd(r) => (r, 0.0),
-        PseudoInverse::Damped(rho) => (0.0, rho * rho),
-    };
+    let sym = (a + a.transpose()) * 0.5;
+    match mode {
+        PseudoInverse::Damped(rho) => {
+            let damped = sym + SMatrix::<f64, K, K>::identity() * (rho * rho);
+            if let Some(inv) = spd_inverse(&damped, 0.0) {
+                return Ok(inv);
+            }
+            eigen_inverse(&damped, 0.0, 0.0)
+        }
+        PseudoInverse::Exact => {
+            if let Some(inv) = spd_inverse(&sym, 1e-10) {
+                return Ok(inv);
+            }
+            eigen_inverse(&sym, EXACT_EIGEN_FLOOR, 0.0)
+        }
+        PseudoInverse::Svd(rcond) => eigen_inverse(&sym, 0.0, rcond),
+    }
+}
+
+/// Σ u uᵀ / λ over the eigen-directions with λ > floor·λ_max and
+/// √λ > rcond·σ_max.
+fn eigen_inverse<const K: usize>(a: &SMatrix<f64, K, K>, floor: f64, rcond: f64) -> Result<SMatrix<f64, K, K>> {
     let (eigenvalues, vectors) = symmetric_eigen(a);
-    let smax = eigenvalues.iter().fold(0.0f64, |m, e| m.max(e.max(0.0).sqrt()));
-    let cut = rcond * smax;
+    let lmax = eigenvalues.iter().fold(0.0f64, |m, e| m.max(*e));
+    let cut_sigma = rcond * lmax.max(0.0).sqrt();
     let mut inv = SMatrix::<f64, K, K>::zeros();
     let mut kept = 0;
     for k in 0..K {
-        let lam = eigenvalues[k].max(0.0) + damping;
-        let s = eigenvalues[k].max(0.0).sqrt();
-        if lam > 0.0 && (damping > 0.0 || s > cut) {
+        let lam = eigenvalues[k];
+        if lam > 0.0 && lam > floor * lmax && lam.sqrt() > cut_sigma {
             let u = vectors.column(k);
             inv += u * u.transpose() / lam;
             kept += 1;
@@ -220,6 +298,21 @@ mod tests {
         let mut d5 = d;
         d5[(5, 5)] = 0.0;
         assert!((d5 - s).norm() < 1e-6 * s.norm());
+    }
+
+    #[test]
+    fn exact_inverse_of_a_rank_deficient_gram_matrix_drops_the_null_direction() {
+        // J with a repeated row: J Jᵀ is singular, its rounding-level
+        // eigenvalue must not be inverted.
+        let mut j = jacobian();
+        let r0 = j.row(0).into_owned();
+        j.set_row(2, &(r0 * 3.0));
+        let inv = gram_inverse(&(j * j.transpose()), PseudoInverse::Exact).unwrap();
+        let pinv = j.transpose() * inv;
+        assert!(pinv.norm() < 1e3, "blown up: {}", pinv.norm());
+        assert!((j * pinv * j - j).norm() < 1e-10);
+        let svd = j.pseudo_inverse(1e-12).unwrap();
+        assert!((svd - pinv).norm() < 1e-8, "{}", (svd - pinv).norm());
     }
 
     #[test]
