@@ -1,10 +1,29 @@
 //! The locosim interface without ROS types: matching joint states by name,
 //! and the markers the nodes draw (`/ee_ref`, `/arrow`), as plain data. The
 //! ROS nodes only convert these to and from messages.
+//!
+//! Also what the nodes do with messages that is not ROS-specific:
+//!
+//! * [`StepClock`] — simulated time in message stamps: a stamp is step k
+//!   times dt in whole nanoseconds, and the time read back from it is the
+//!   simulator's own `t` (dt added k times from 0), bit for bit, so a
+//!   controller across a topic computes what the offline runner computes.
+//! * [`JointCommand`] — a `/command` joint state (q_des, q̇_des, τ_ffwd,
+//!   matched by name, empty fields meaning zero) and the impedance torque.
+//! * [`ControlEndpoint`] — the controller node's work for one joint-state
+//!   message: match, check, time, tick the [`ControlSession`]; a repeat of
+//!   the last state is answered with the same torques without ticking again.
+//! * [`LiveConfig`] — the controller node's parameters as `NAME = VALUE`
+//!   settings turned into an [`ExperimentConfig`], each bad one refused on
+//!   its own with a message naming it.
+
+use std::collections::{BTreeMap, BTreeSet};
 
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
+use crate::experiment::{ControlSession, ExperimentConfig};
+use crate::sim::JointImpedance;
 
 /// Where each model joint sits in a message's name list.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -112,6 +131,336 @@ pub fn force_arrow(p: &Vector3<f64>, force: &Vector3<f64>) -> Option<MarkerSpec>
     Some(MarkerSpec { id: 0, ns: "force", shape: MarkerShape::Arrow, points: [*p, p + force / 100.0], scale: [0.02, 0.04, 0.02], color: [0.0, 1.0, 0.0, 1.0] })
 }
 
+/// Longest run of additions [`StepClock`] does to reach a step; beyond it
+/// a stamp is taken as plain seconds (a wall-clock stamp that happens to
+/// fall on the grid would otherwise mean 10¹² additions).
+const MAX_CLOCK_ADVANCE: u64 = 10_000_000;
+
+/// Simulated time on a grid of steps of dt, as carried by message stamps.
+///
+/// The simulator's time after k steps is `t = 0 + dt + dt + …` (k
+/// additions), which is not exactly `k·dt` and not a whole number of
+/// nanoseconds. A stamp is therefore `k · dt_ns` (dt rounded to whole
+/// nanoseconds), which identifies k exactly, and [`StepClock::time_of_stamp`]
+/// returns the simulator's accumulated t for it. Stamps off the grid (from
+/// another publisher) are read as plain seconds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepClock {
+    dt: f64,
+    dt_ns: i64,
+    k: u64,
+    t: f64,
+}
+
+impl StepClock {
+    /// A clock with step `dt` (s, finite, ≥ 1 ns).
+    pub fn new(dt: f64) -> Result<Self> {
+        let dt_ns = (dt * 1e9).round();
+        if !(dt.is_finite() && dt_ns >= 1.0 && dt_ns < i64::MAX as f64) {
+            return Err(Error::Config(format!("`dt` = {dt} must be finite and at least 1 ns")));
+        }
+        Ok(Self { dt, dt_ns: dt_ns as i64, k: 0, t: 0.0 })
+    }
+
+    /// The step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The stamp of step k, in nanoseconds.
+    pub fn stamp_nanos(&self, k: u64) -> i64 {
+        (k as i64).saturating_mul(self.dt_ns)
+    }
+
+    /// The simulator's time after k steps: dt added k times to 0.
+    pub fn time_of_step(&mut self, k: u64) -> f64 {
+        if k < self.k {
+            self.k = 0;
+            self.t = 0.0;
+        }
+        while self.k < k {
+            self.t += self.dt;
+            self.k += 1;
+        }
+        self.t
+    }
+
+    /// The step a stamp is on, if it is on the grid (and near enough to be
+    /// reached, see [`MAX_CLOCK_ADVANCE`]).
+    pub fn step_of_stamp(&self, nanos: i64) -> Option<u64> {
+        if nanos < 0 || nanos % self.dt_ns != 0 {
+            return None;
+        }
+        let k = (nanos / self.dt_ns) as u64;
+        let from = if k >= self.k { self.k } else { 0 };
+        (k - from <= MAX_CLOCK_ADVANCE).then_some(k)
+    }
+
+    /// The time a stamp stands for: the simulator's t for a stamp on the
+    /// grid, else the stamp in seconds.
+    pub fn time_of_stamp(&mut self, nanos: i64) -> f64 {
+        match self.step_of_stamp(nanos) {
+            Some(k) => self.time_of_step(k),
+            None => nanos as f64 / 1e9,
+        }
+    }
+}
+
+/// A joint-space command as locosim's ros_impedance_controller takes it on
+/// `/command`: desired positions and velocities and feed-forward torques,
+/// in model order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointCommand {
+    /// Desired joint positions q_des.
+    pub q_des: Vec<f64>,
+    /// Desired joint velocities q̇_des.
+    pub v_des: Vec<f64>,
+    /// Feed-forward torques τ_ffwd.
+    pub tau_ffwd: Vec<f64>,
+    map: Option<JointMap>,
+    scratch: [Vec<f64>; 3],
+}
+
+impl JointCommand {
+    /// All zeros, for `n` joints.
+    pub fn zeros(n: usize) -> Self {
+        Self { q_des: vec![0.0; n], v_des: vec![0.0; n], tau_ffwd: vec![0.0; n], map: None, scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]] }
+    }
+
+    /// Takes a command message: its fields matched to `model_names` by
+    /// `names` (in any order; no names at all means model order), an empty
+    /// `position`, `velocity` or `effort` meaning zeros. On error (a missing
+    /// joint, a field of the wrong length, a non-finite value) the previous
+    /// command is kept and the error names the problem.
+    pub fn update(&mut self, model_names: &[String], names: &[String], position: &[f64], velocity: &[f64], effort: &[f64]) -> Result<()> {
+        let n = model_names.len();
+        let identity;
+        let map = if names.is_empty() {
+            identity = JointMap::new(model_names, model_names)?;
+            &identity
+        } else {
+            if !self.map.as_ref().is_some_and(|m| m.matches(names)) {
+                self.map = Some(JointMap::new(model_names, names)?);
+            }
+            self.map.as_ref().ok_or_else(|| Error::InvalidInput("no joint map".into()))?
+        };
+        let fields = [("position", position), ("velocity", velocity), ("effort", effort)];
+        for ((what, src), dst) in fields.iter().zip(self.scratch.iter_mut()) {
+            dst.resize(n, 0.0);
+            if src.is_empty() {
+                dst.fill(0.0);
+            } else {
+                map.gather(what, src, dst)?;
+            }
+        }
+        let [q, v, tau] = &mut self.scratch;
+        std::mem::swap(&mut self.q_des, q);
+        std::mem::swap(&mut self.v_des, v);
+        std::mem::swap(&mut self.tau_ffwd, tau);
+        Ok(())
+    }
+
+    /// τ = τ_ffwd + Kp(q_des − q) + Kd(q̇_des − q̇) into `out`.
+    pub fn torque(&self, impedance: &JointImpedance, q: &[f64], v: &[f64], out: &mut [f64]) {
+        impedance.torque(q, v, &self.q_des, &self.v_des, &self.tau_ffwd, out);
+    }
+}
+
+/// Whether a tick was computed or the last one repeated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tick {
+    /// A new state: the session ticked.
+    New,
+    /// The same stamp, q and q̇ as the last tick (a resent state): the
+    /// torques are the last ones.
+    Repeat,
+}
+
+/// The controller side of the `/joint_states` → `/command` loop: joint
+/// states matched by name, checked, their stamps turned into the
+/// simulator's time, and the [`ControlSession`] ticked.
+pub struct ControlEndpoint {
+    /// The controller, references and task state.
+    pub session: ControlSession,
+    clock: StepClock,
+    map: Option<JointMap>,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    last_stamp: Option<i64>,
+    last_q: Vec<f64>,
+    last_v: Vec<f64>,
+    t: f64,
+}
+
+impl ControlEndpoint {
+    /// Serves `session`; stamps are read on the grid of its `dt`.
+    pub fn new(session: ControlSession) -> Result<Self> {
+        let clock = StepClock::new(session.config.sim.dt)?;
+        let n = session.model.nv;
+        Ok(Self { session, clock, map: None, q: vec![0.0; n], v: vec![0.0; n], last_stamp: None, last_q: vec![0.0; n], last_v: vec![0.0; n], t: 0.0 })
+    }
+
+    /// One joint state (stamp in ns since 0, names, positions, velocities):
+    /// the torques are then [`ControlEndpoint::torque`]. A message with a
+    /// missing joint, a field of the wrong length or a non-finite value is
+    /// refused (nothing ticks); so is a failed tick.
+    pub fn on_state(&mut self, stamp_nanos: i64, names: &[String], position: &[f64], velocity: &[f64]) -> Result<Tick> {
+        if !self.map.as_ref().is_some_and(|m| m.matches(names)) {
+            self.map = Some(JointMap::new(self.session.model.joint_names(), names)?);
+        }
+        let map = self.map.as_ref().ok_or_else(|| Error::InvalidInput("no joint map".into()))?;
+        map.gather("position", position, &mut self.q)?;
+        map.gather("velocity", velocity, &mut self.v)?;
+        if self.last_stamp == Some(stamp_nanos) && self.last_q == self.q && self.last_v == self.v {
+            return Ok(Tick::Repeat);
+        }
+        let t = self.clock.time_of_stamp(stamp_nanos);
+        self.last_stamp = None;
+        self.session.tick(t, &self.q, &self.v)?;
+        self.t = t;
+        self.last_stamp = Some(stamp_nanos);
+        self.last_q.copy_from_slice(&self.q);
+        self.last_v.copy_from_slice(&self.v);
+        Ok(Tick::New)
+    }
+
+    /// The torques of the last tick, in model order.
+    pub fn torque(&self) -> &[f64] {
+        self.session.torque().as_slice()
+    }
+
+    /// The time of the last tick (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Joint positions of the last accepted state, model order.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Joint velocities of the last accepted state, model order.
+    pub fn v(&self) -> &[f64] {
+        &self.v
+    }
+
+    /// [`ControlSession::reconfigure`], and the stamp grid follows a new dt.
+    pub fn reconfigure(&mut self, config: ExperimentConfig) -> Result<()> {
+        let clock = if config.sim.dt != self.clock.dt() { Some(StepClock::new(config.sim.dt)?) } else { None };
+        self.session.reconfigure(config)?;
+        if let Some(c) = clock {
+            self.clock = c;
+        }
+        self.last_stamp = None;
+        Ok(())
+    }
+
+    /// Moves the reference smoothly to (p, R) over `duration` s from the
+    /// time of the last tick.
+    pub fn set_target(&mut self, p: Vector3<f64>, R: Matrix3<f64>, duration: f64) -> Result<()> {
+        self.session.set_target(self.t, p, R, duration)
+    }
+}
+
+/// The controller's parameters, read again and again while it runs, as
+/// `NAME = VALUE` settings: `exercise` (the preset to start from) and the
+/// runner's `--set` names. [`LiveConfig::update`] builds the configuration
+/// they describe whenever they change.
+#[derive(Debug, Clone)]
+pub struct LiveConfig {
+    exercise: String,
+    base: ExperimentConfig,
+    accepted: BTreeMap<String, String>,
+    seen: Option<BTreeMap<String, String>>,
+    refused: BTreeSet<String>,
+}
+
+/// What changed settings give.
+#[derive(Debug, Clone)]
+pub struct ConfigUpdate {
+    /// The configuration the settings describe (refused ones left out).
+    pub config: ExperimentConfig,
+    /// Refusals not reported by the last update, each naming the setting.
+    pub refused: Vec<String>,
+}
+
+impl LiveConfig {
+    /// Settings without an `exercise` use `default_exercise`, which must be
+    /// a preset (or YAML file) that loads.
+    pub fn new(default_exercise: &str) -> Result<Self> {
+        let base = ExperimentConfig::preset(default_exercise)?;
+        Ok(Self { exercise: default_exercise.to_string(), base, accepted: BTreeMap::new(), seen: None, refused: BTreeSet::new() })
+    }
+
+    /// The exercise the last configuration was built from.
+    pub fn exercise(&self) -> &str {
+        &self.exercise
+    }
+
+    /// None if `settings` are those of the last call; else the
+    /// configuration: the exercise's preset (an unknown exercise is refused
+    /// and the last good one used), then every other setting with a
+    /// non-empty value, in name order. Each one that fails is refused on its
+    /// own and keeps the value it last had (the preset's if it never had
+    /// one), so a bad value changes nothing; a removed setting goes back to
+    /// the preset's value.
+    pub fn update(&mut self, settings: &BTreeMap<String, String>) -> Option<ConfigUpdate> {
+        if self.seen.as_ref() == Some(settings) {
+            return None;
+        }
+        self.seen = Some(settings.clone());
+        let mut refused = BTreeSet::new();
+        let mut config = None;
+        if let Some(name) = settings.get("exercise").map(|s| s.trim()).filter(|s| !s.is_empty()) {
+            match ExperimentConfig::preset(name) {
+                Ok(c) => {
+                    self.exercise = name.to_string();
+                    config = Some(c);
+                }
+                Err(e) => {
+                    refused.insert(format!("`exercise` = `{name}` refused: {e}"));
+                }
+            }
+        }
+        let mut config = match config {
+            Some(c) => {
+                self.base = c.clone();
+                c
+            }
+            None => self.base.clone(),
+        };
+        let mut accepted = BTreeMap::new();
+        for (name, value) in settings {
+            let value = value.trim();
+            if name == "exercise" || value.is_empty() {
+                continue;
+            }
+            let mut trial = config.clone();
+            match trial.set_value(name, value) {
+                Ok(()) => {
+                    config = trial;
+                    accepted.insert(name.clone(), value.to_string());
+                }
+                Err(e) => {
+                    refused.insert(format!("`{name}` = `{value}` refused: {e}"));
+                    // The setting keeps the value it had.
+                    if let Some(prev) = self.accepted.get(name) {
+                        let mut trial = config.clone();
+                        if trial.set_value(name, prev).is_ok() {
+                            config = trial;
+                            accepted.insert(name.clone(), prev.clone());
+                        }
+                    }
+                }
+            }
+        }
+        self.accepted = accepted;
+        let new = refused.difference(&self.refused).cloned().collect();
+        self.refused = refused;
+        Some(ConfigUpdate { config, refused: new })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +495,141 @@ mod tests {
         let a = force_arrow(&p, &Vector3::new(0.0, 0.0, 200.0)).unwrap();
         assert!((a.points[1] - Vector3::new(0.1, 0.2, 2.3)).norm() < 1e-12);
         assert!(force_arrow(&p, &Vector3::zeros()).is_none());
+    }
+
+    fn ur5() -> crate::Model {
+        crate::cli::load_model(None).unwrap()
+    }
+
+    #[test]
+    fn a_stamp_on_the_grid_gives_back_the_simulators_time_bit_for_bit() {
+        use crate::sim::{SimConfig, SimState, Simulator};
+        let model = ur5();
+        let frame = model.frame_id("ee_link").unwrap();
+        let mut sim = Simulator::new(&model, frame, SimConfig::default()).unwrap();
+        let mut state = SimState::at_rest(&crate::experiment::LAB_Q0);
+        let mut clock = StepClock::new(1e-3).unwrap();
+        let mut tau = vec![0.0; 6];
+        for k in 0..3000u64 {
+            let stamp = clock.stamp_nanos(k);
+            assert_eq!(stamp, k as i64 * 1_000_000);
+            assert_eq!(clock.time_of_stamp(stamp).to_bits(), state.t.to_bits(), "step {k}");
+            sim.hold_torque(&model, &state, 5.0, &mut tau).unwrap();
+            sim.step(&model, &mut state, &tau).unwrap();
+        }
+        // k·dt is not the accumulated time: the difference is why stamps
+        // carry the step.
+        assert_ne!(clock.time_of_step(2000), 2.0);
+        // Backwards (a new run) starts again from 0; off the grid and far
+        // away are plain seconds.
+        assert_eq!(clock.time_of_stamp(0), 0.0);
+        assert_eq!(clock.time_of_stamp(1_500_000_123), 1.500000123);
+        assert_eq!(clock.time_of_stamp(-1_000_000), -1e-3);
+        assert_eq!(clock.step_of_stamp(1_700_000_000_000_000_000), None);
+        assert!(StepClock::new(0.0).is_err() && StepClock::new(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn a_command_is_matched_by_name_and_empty_fields_are_zeros() {
+        let model = names(&["a", "b", "c"]);
+        let mut cmd = JointCommand::zeros(3);
+        cmd.update(&model, &names(&["c", "a", "b"]), &[3.0, 1.0, 2.0], &[], &[30.0, 10.0, 20.0]).unwrap();
+        assert_eq!((cmd.q_des.clone(), cmd.v_des.clone(), cmd.tau_ffwd.clone()), (vec![1.0, 2.0, 3.0], vec![0.0; 3], vec![10.0, 20.0, 30.0]));
+        let before = cmd.clone();
+        assert!(cmd.update(&model, &names(&["c", "a", "b"]), &[1.0], &[], &[]).is_err());
+        assert!(cmd.update(&model, &names(&["c", "a", "b"]), &[], &[], &[f64::NAN, 0.0, 0.0]).is_err());
+        assert!(cmd.update(&model, &names(&["c", "a"]), &[], &[], &[0.0, 0.0]).is_err());
+        assert_eq!(cmd, before);
+        // No names: model order.
+        cmd.update(&model, &[], &[], &[], &[4.0, 5.0, 6.0]).unwrap();
+        assert_eq!(cmd.tau_ffwd, vec![4.0, 5.0, 6.0]);
+        let imp = JointImpedance::new(&[10.0; 3], &[1.0; 3]).unwrap();
+        let mut out = [0.0; 3];
+        cmd.torque(&imp, &[0.1, 0.0, 0.0], &[0.0, 2.0, 0.0], &mut out);
+        assert_eq!(out, [4.0 - 1.0, 5.0 - 2.0, 6.0]);
+    }
+
+    #[test]
+    fn the_endpoint_computes_the_offline_runners_torques_from_stamped_states() {
+        use crate::experiment::{Experiment, ExperimentConfig};
+        let cfg = ExperimentConfig::preset("2.1").unwrap();
+        let mut exp = Experiment::new(ur5(), cfg.clone()).unwrap();
+        let mut log = exp.new_log().unwrap();
+        let mut ep = ControlEndpoint::new(ControlSession::new(ur5(), cfg).unwrap()).unwrap();
+        let joints = exp.model().joint_names().to_vec();
+        // Another order and an extra joint.
+        let order = [4usize, 0, 5, 2, 1, 3];
+        let mut shuffled: Vec<String> = order.iter().map(|&i| joints[i].clone()).collect();
+        shuffled.push("gripper_joint".into());
+        let clock = StepClock::new(1e-3).unwrap();
+        for k in 0..300u64 {
+            let (q, v) = (exp.state.q.clone(), exp.state.v.clone());
+            let (ql, vl) = if k % 2 == 0 {
+                (q.as_slice().to_vec(), v.as_slice().to_vec())
+            } else {
+                let mut a: Vec<f64> = order.iter().map(|&i| q[i]).collect();
+                let mut b: Vec<f64> = order.iter().map(|&i| v[i]).collect();
+                a.push(9.0);
+                b.push(9.0);
+                (a, b)
+            };
+            let names = if k % 2 == 0 { &joints } else { &shuffled };
+            exp.step(&mut log).unwrap();
+            assert_eq!(ep.on_state(clock.stamp_nanos(k), names, &ql, &vl).unwrap(), Tick::New);
+            assert_eq!(ep.torque(), exp.session.torque().as_slice(), "step {k}");
+            // The same state again is answered without ticking.
+            assert_eq!(ep.on_state(clock.stamp_nanos(k), names, &ql, &vl).unwrap(), Tick::Repeat);
+            assert_eq!(ep.torque(), exp.session.torque().as_slice());
+        }
+        assert_eq!(ep.time(), exp.session.last_reference().unwrap().t);
+        // Refused: a missing joint, a short field, NaN; the last torques stay.
+        let tau = ep.torque().to_vec();
+        let q = ep.q().to_vec();
+        assert!(ep.on_state(clock.stamp_nanos(300), &joints[..5].to_vec(), &q[..5], &q[..5]).is_err());
+        assert!(ep.on_state(clock.stamp_nanos(300), &joints, &q, &q[..5]).is_err());
+        let mut bad = q.clone();
+        bad[2] = f64::NAN;
+        assert!(ep.on_state(clock.stamp_nanos(300), &joints, &bad, &q).is_err());
+        assert_eq!(ep.torque(), tau.as_slice());
+    }
+
+    #[test]
+    fn live_settings_build_a_config_and_refuse_bad_ones_by_name() {
+        let mut live = LiveConfig::new("1.4").unwrap();
+        let mut s: BTreeMap<String, String> = [("exercise", "1.4"), ("controller", "")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        let u = live.update(&s).unwrap();
+        assert_eq!(u.config.controller.kind.name(), "cartesian_pd");
+        assert!(u.refused.is_empty());
+        assert!(live.update(&s).is_none(), "unchanged settings give no update");
+        s.insert("controller".into(), "cartesian_id".into());
+        s.insert("kx".into(), "4000".into());
+        let u = live.update(&s).unwrap();
+        assert_eq!((u.config.controller.kind.name(), u.config.controller.gains.kx), ("cartesian_id", [4000.0; 3]));
+        s.insert("controller".into(), "bogus".into());
+        s.insert("dx".into(), "1,2".into());
+        s.insert("nonsense".into(), "1".into());
+        let u = live.update(&s).unwrap();
+        assert_eq!(u.refused.len(), 3, "{:?}", u.refused);
+        for key in ["`controller` = `bogus`", "`dx`", "`nonsense`"] {
+            assert!(u.refused.iter().any(|r| r.contains(key)), "{key}: {:?}", u.refused);
+        }
+        // The refused ones keep their values, the rest still applies; a
+        // refusal is reported once.
+        assert_eq!((u.config.controller.kind.name(), u.config.controller.gains.kx), ("cartesian_id", [4000.0; 3]));
+        assert_eq!(u.config.controller.gains.dx, [300.0; 3]);
+        s.insert("kx".into(), "2000".into());
+        let u = live.update(&s).unwrap();
+        assert!(u.refused.is_empty(), "{:?}", u.refused);
+        assert_eq!(u.config.controller.gains.kx, [2000.0; 3]);
+        assert_eq!(u.config.controller.kind.name(), "cartesian_id", "still refused, still the last good one");
+        // An unknown exercise is refused and the last good one used; a
+        // removed setting goes back to the preset's value.
+        s.insert("exercise".into(), "9.9".into());
+        s.remove("kx");
+        let u = live.update(&s).unwrap();
+        assert!(u.refused.iter().any(|r| r.contains("`exercise` = `9.9`")), "{:?}", u.refused);
+        assert_eq!((u.config.exercise.as_str(), u.config.controller.gains.kx), ("1.4", [1000.0; 3]));
+        assert_eq!(live.exercise(), "1.4");
+        assert!(LiveConfig::new("9.9").is_err());
     }
 }

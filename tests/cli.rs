@@ -118,3 +118,18 @@ fn set_overrides_reach_the_run() {
     assert_eq!(log.lines().count(), 1 + 100);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_run_stopped_for_divergence_is_reported_as_diverged() {
+    // Lab 3.1: Do well above 30 makes the PD unstable; the runner stops it.
+    let dir = tmpdir("diverged");
+    let out = bin().args(["run", "3.1", "--quiet", "--set", "do=300", "--out"]).arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.lines().any(|l| l.starts_with("| 3.1 |") && l.trim_end().ends_with("| yes |")), "{table}");
+    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("3.1/metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["diverged"], true);
+    assert!(m["divergence_reason"].as_str().unwrap().contains("stopped"), "{m}");
+    assert!(m["steps"].as_u64().unwrap() < 5000);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,31 +1,40 @@
 //! Articulated Body Algorithm: forward dynamics q̈ = M(q)⁻¹(τ − h(q, q̇))
-//! in O(n) (Featherstone 2008, §7.3, Table 7.1, in body coordinates).
-//! Writes `data.liMi`, `data.oMi`, `data.v`, `data.a_gf` (the body
-//! accelerations, with gravity), the ABA buffers and `data.ddq`.
+//! in O(n) (Featherstone 2008, §7.3, Table 7.1), in the world frame as in
+//! Pinocchio's `aba(..., WORLD)`: every spatial quantity is expressed at the
+//! world origin, so articulated inertias and bias forces pass to the parent
+//! by plain addition (no 6×6 congruence per joint), and the joint motion
+//! subspaces are the world Jacobian columns.
+//!
+//! Writes `data.liMi`, `data.oMi`, `data.jsc`, `data.oS`, `data.ov` (body
+//! velocities, world frame), `data.oa_gf` (body accelerations with gravity,
+//! world frame), the ABA buffers and `data.ddq`. `data.v` and `data.a_gf`
+//! (joint-frame quantities) are not touched.
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector6};
 
+use super::jacobian::fill_world_subspaces;
+use super::kinematics::fk_step;
 use crate::error::{Error, Result};
 use crate::model::{Data, Model};
-use crate::spatial::{skew, Motion, Se3};
+use crate::spatial::{skew, Motion, OriginInertia};
 
-/// The joint's motion subspace as a 6-vector [linear; angular].
-#[inline]
-fn s_vector(model: &Model, i: usize) -> Vector6<f64> {
-    model.joints[i].motion_subspace().to_vector()
+#[inline(always)]
+fn vec6(m: &Motion) -> Vector6<f64> {
+    Vector6::new(m.v.x, m.v.y, m.v.z, m.w.x, m.w.y, m.w.z)
 }
 
-/// `F · Y · Fᵀ`, the articulated inertia Y (child frame) in the parent
-/// frame, where F = [[R, 0], [t̂R, R]] is the force transform of `liMi`.
-#[inline]
-fn transform_inertia(liMi: &Se3, Y: &Matrix6<f64>) -> Matrix6<f64> {
-    let R = liMi.rotation;
-    let tR: Matrix3<f64> = skew(&liMi.translation) * R;
-    let mut F = Matrix6::zeros();
-    F.fixed_view_mut::<3, 3>(0, 0).copy_from(&R);
-    F.fixed_view_mut::<3, 3>(3, 0).copy_from(&tR);
-    F.fixed_view_mut::<3, 3>(3, 3).copy_from(&R);
-    F * Y * F.transpose()
+/// The 6×6 matrix [[m·1, −ĥ], [ĥ, I]] of an inertia about the origin.
+#[inline(always)]
+fn matrix6(y: &OriginInertia) -> Matrix6<f64> {
+    let hx: Matrix3<f64> = skew(&y.h);
+    let mut out = Matrix6::zeros();
+    out[(0, 0)] = y.m;
+    out[(1, 1)] = y.m;
+    out[(2, 2)] = y.m;
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-hx));
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&hx);
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&y.I);
+    out
 }
 
 /// Forward dynamics: q̈ into `data.ddq`.
@@ -33,25 +42,27 @@ pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64]) ->
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
     model.check_vector("tau", tau)?;
-    // Pass 1: kinematics, bias accelerations c (kept in a_gf), body inertias.
-    data.v[0] = Motion::zero();
-    for i in 1..model.njoints {
-        let jm = &model.joints[i];
-        let liMi = jm.placement(&model.jointPlacements[i], q[i - 1]);
+    let n = model.njoints;
+    // Pass 1: kinematics, world velocities, bias accelerations c = v × Sq̇
+    // (kept in oa_gf), world body inertias and bias forces v ×* (Y v).
+    for i in 1..n {
+        fk_step(model, data, i, q[i - 1]);
+    }
+    fill_world_subspaces(model, data);
+    data.ov[0] = Motion::zero();
+    for i in 1..n {
         let p = model.parents[i];
-        data.oMi[i] = if p == 0 { liMi } else { data.oMi[p].compose(&liMi) };
-        let vj = jm.motion(v[i - 1]);
-        let vi = liMi.act_inv_motion(&data.v[p]) + vj;
-        data.a_gf[i] = vi.cross(&vj);
-        let I = &model.inertias[i];
-        data.Yaba[i] = I.matrix();
-        data.pA[i] = I.vxiv(&vi).to_vector();
-        data.v[i] = vi;
-        data.liMi[i] = liMi;
+        let vj = data.oS[i] * v[i - 1];
+        let vi = data.ov[p] + vj;
+        data.oa_gf[i] = vi.cross(&vj);
+        let Y = model.body[i].transformed(&data.oMi[i]);
+        data.Yaba[i] = matrix6(&Y);
+        data.pA[i] = vi.cross_force(&Y.mul_motion(&vi)).to_vector();
+        data.ov[i] = vi;
     }
     // Pass 2: articulated inertias and bias forces, leaves to root.
-    for i in (1..model.njoints).rev() {
-        let S = s_vector(model, i);
+    for i in (1..n).rev() {
+        let S = vec6(&data.oS[i]);
         let U = data.Yaba[i] * S;
         let D = S.dot(&U);
         if !(D > 0.0) {
@@ -64,27 +75,22 @@ pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64]) ->
         data.u[i] = u;
         let p = model.parents[i];
         if p > 0 {
-            let Ia = data.Yaba[i] - U * U.transpose() * Dinv;
-            let c = data.a_gf[i].to_vector();
-            let pa = data.pA[i] + Ia * c + U * (u * Dinv);
-            let Yp = transform_inertia(&data.liMi[i], &Ia);
-            data.Yaba[p] += Yp;
-            let fp = data.liMi[i].act_force(&crate::spatial::Force::new(
-                Vector3::new(pa[0], pa[1], pa[2]),
-                Vector3::new(pa[3], pa[4], pa[5]),
-            ));
-            data.pA[p] += fp.to_vector();
+            let UD = U * Dinv;
+            let Ia = data.Yaba[i] - UD * U.transpose();
+            let c = vec6(&data.oa_gf[i]);
+            let pa = data.pA[i] + Ia * c + UD * u;
+            data.Yaba[p] += Ia;
+            data.pA[p] += pa;
         }
     }
     // Pass 3: accelerations, root to leaves; gravity as base acceleration −g.
-    data.a_gf[0] = Motion::new(-model.gravity, Vector3::zeros());
-    for i in 1..model.njoints {
+    data.oa_gf[0] = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
+    for i in 1..n {
         let p = model.parents[i];
-        let ai = data.liMi[i].act_inv_motion(&data.a_gf[p]) + data.a_gf[i];
-        let aiv = ai.to_vector();
-        let qdd = data.Dinv[i] * (data.u[i] - data.U[i].dot(&aiv));
+        let ai = data.oa_gf[p] + data.oa_gf[i];
+        let qdd = data.Dinv[i] * (data.u[i] - data.U[i].dot(&vec6(&ai)));
         data.ddq[i - 1] = qdd;
-        data.a_gf[i] = ai + model.joints[i].motion(qdd);
+        data.oa_gf[i] = ai + data.oS[i] * qdd;
     }
     Ok(())
 }

@@ -13,10 +13,11 @@
 use nalgebra::Vector3;
 
 use super::crba::crba_from_placements;
-use super::jacobian::fill_joint_jacobians;
+use super::jacobian::{fill_joint_jacobians, fill_world_subspaces};
 use crate::error::Result;
 use crate::model::{Data, Model};
-use crate::spatial::Motion;
+use super::kinematics::{act_force, fk_step, inv_motion, with_joint, JointOps};
+use crate::spatial::{cross, Force, Motion};
 
 /// All terms for (q, v).
 pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
@@ -27,36 +28,39 @@ pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -
     data.a[0] = Motion::zero();
     data.a_gf[0] = g0;
     for i in 1..model.njoints {
-        let jm = &model.joints[i];
-        let liMi = jm.placement(&model.jointPlacements[i], q[i - 1]);
+        fk_step(model, data, i, q[i - 1]);
         let p = model.parents[i];
-        data.oMi[i] = if p == 0 { liMi } else { data.oMi[p].compose(&liMi) };
-        let vj = jm.motion(v[i - 1]);
-        let vi = liMi.act_inv_motion(&data.v[p]) + vj;
-        let c = vi.cross(&vj);
-        let ai = liMi.act_inv_motion(&data.a[p]) + c;
-        // Gravity alone, as a pure translation of −g.
-        let ag = Motion::new(liMi.rotation.tr_mul(&data.a_gf[p].v), Vector3::zeros());
-        let I = &model.inertias[i];
-        data.f[i] = I.mul_motion(&(ai + ag)) + I.vxiv(&vi);
-        data.f_g[i] = I.mul_motion(&ag);
-        data.a_gf[i] = ag;
-        data.a[i] = ai;
-        data.v[i] = vi;
-        data.liMi[i] = liMi;
+        let qd = v[i - 1];
+        let t = data.liMi[i].translation;
+        with_joint!(model, data, i, |j| {
+            let mut vi = inv_motion(&j, &t, &data.v[p]);
+            j.add_motion(&mut vi, qd);
+            let ai = inv_motion(&j, &t, &data.a[p]) + j.cross_motion(&vi, qd);
+            // Gravity alone, as a pure translation of −g.
+            let ag = j.rot_t(&data.a_gf[p].v);
+            let Y = &model.body[i];
+            let fg = Force { f: ag * Y.m, n: cross(&Y.h, &ag) };
+            data.f[i] = Y.mul_motion(&ai) + fg + vi.cross_force(&Y.mul_motion(&vi));
+            data.f_g[i] = fg;
+            data.a_gf[i] = Motion::new(ag, Vector3::zeros());
+            data.a[i] = ai;
+            data.v[i] = vi;
+        });
     }
     for i in (1..model.njoints).rev() {
-        let jm = &model.joints[i];
-        data.nle[i - 1] = jm.project(&data.f[i]);
-        data.g[i - 1] = jm.project(&data.f_g[i]);
         let p = model.parents[i];
-        if p > 0 {
-            let fp = data.liMi[i].act_force(&data.f[i]);
-            data.f[p] += fp;
-            let gp = data.liMi[i].act_force(&data.f_g[i]);
-            data.f_g[p] += gp;
-        }
+        let t = data.liMi[i].translation;
+        with_joint!(model, data, i, |j| {
+            let (fi, gi) = (data.f[i], data.f_g[i]);
+            data.nle[i - 1] = j.project(&fi);
+            data.g[i - 1] = j.project(&gi);
+            if p > 0 {
+                data.f[p] += act_force(&j, &t, &fi);
+                data.f_g[p] += act_force(&j, &t, &gi);
+            }
+        });
     }
+    fill_world_subspaces(model, data);
     crba_from_placements(model, data);
     fill_joint_jacobians(model, data);
     Ok(())

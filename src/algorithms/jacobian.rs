@@ -12,12 +12,30 @@ use nalgebra::{Matrix6xX, Vector3};
 
 use super::{forward_kinematics, ReferenceFrame};
 use crate::error::{Error, Result};
-use crate::model::{Data, FrameId, JointKind, Model};
+use crate::model::{Data, FrameId, Model};
+use crate::spatial::Motion;
 
-/// World axis and, for revolute joints, whether the column is angular.
-#[inline]
+/// World direction of joint j's axis: a column of `oMi[j].rotation` for a
+/// coordinate axis.
+#[inline(always)]
 fn world_axis(model: &Model, data: &Data, j: usize) -> Vector3<f64> {
-    data.oMi[j].rotation * model.joints[j].axis.vector()
+    let r = &data.oMi[j].rotation;
+    match model.jconst[j].axis_k {
+        k @ 0..=2 => r.column(k).into_owned(),
+        _ => r * model.joints[j].axis.vector(),
+    }
+}
+
+/// The world motion subspace of joint j (the spatial velocity, at the world
+/// origin, of its unit motion).
+#[inline(always)]
+pub(crate) fn world_subspace(model: &Model, data: &Data, j: usize) -> Motion {
+    let z = world_axis(model, data, j);
+    if model.jconst[j].revolute {
+        Motion::new(data.oMi[j].translation.cross(&z), z)
+    } else {
+        Motion::new(z, Vector3::zeros())
+    }
 }
 
 /// Forward kinematics, then the world joint Jacobian into `data.J`
@@ -25,20 +43,24 @@ fn world_axis(model: &Model, data: &Data, j: usize) -> Vector3<f64> {
 /// motion).
 pub fn compute_joint_jacobians(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     forward_kinematics(model, data, q)?;
+    fill_world_subspaces(model, data);
     fill_joint_jacobians(model, data);
     Ok(())
 }
 
-pub(crate) fn fill_joint_jacobians(model: &Model, data: &mut Data) {
+/// `data.oS` from `data.oMi`.
+pub(crate) fn fill_world_subspaces(model: &Model, data: &mut Data) {
     for j in 1..model.njoints {
-        let z = world_axis(model, data, j);
-        let (lin, ang) = match model.joints[j].kind {
-            JointKind::Revolute => (data.oMi[j].translation.cross(&z), z),
-            JointKind::Prismatic => (z, Vector3::zeros()),
-        };
-        let mut col = data.J.column_mut(j - 1);
-        col.fixed_rows_mut::<3>(0).copy_from(&lin);
-        col.fixed_rows_mut::<3>(3).copy_from(&ang);
+        data.oS[j] = world_subspace(model, data, j);
+    }
+}
+
+/// `data.J` from `data.oS`.
+pub(crate) fn fill_joint_jacobians(model: &Model, data: &mut Data) {
+    let J = data.J.as_mut_slice();
+    for j in 1..model.njoints {
+        let s = &data.oS[j];
+        J[6 * (j - 1)..6 * j].copy_from_slice(&[s.v.x, s.v.y, s.v.z, s.w.x, s.w.y, s.w.z]);
     }
 }
 
@@ -56,14 +78,15 @@ pub fn frame_jacobian(
         return Err(Error::SizeMismatch { what: "Jacobian columns", got: J.ncols(), expected: model.nv });
     }
     let f = model.frames.get(frame).ok_or_else(|| Error::UnknownFrame { name: format!("#{frame}") })?;
-    J.fill(0.0);
+    J.as_mut_slice().fill(0.0);
     let oMf_t = data.oMi[f.parent].act_point(&f.placement.translation);
     let oRf = data.oMi[f.parent].rotation * f.placement.rotation;
     for &j in &model.supports[f.parent] {
         let z = world_axis(model, data, j);
-        let (mut lin, mut ang) = match model.joints[j].kind {
-            JointKind::Revolute => (z.cross(&(oMf_t - data.oMi[j].translation)), z),
-            JointKind::Prismatic => (z, Vector3::zeros()),
+        let (mut lin, mut ang) = if model.jconst[j].revolute {
+            (z.cross(&(oMf_t - data.oMi[j].translation)), z)
+        } else {
+            (z, Vector3::zeros())
         };
         match rf {
             ReferenceFrame::LocalWorldAligned => {}

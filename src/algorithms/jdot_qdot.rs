@@ -4,10 +4,10 @@
 
 use nalgebra::Vector6;
 
-use super::{forward_kinematics_vel, frame_classical_acceleration, ReferenceFrame};
+use super::kinematics::fk_acc_pass;
+use super::{frame_classical_acceleration, ReferenceFrame};
 use crate::error::Result;
 use crate::model::{Data, FrameId, Model};
-use crate::spatial::Motion;
 
 /// Runs forward kinematics with (q, v, q̈ = 0) and returns J̇q̇ of `frame` in
 /// `rf` (`LocalWorldAligned`: world axes, the lab's convention), as
@@ -21,12 +21,8 @@ pub fn frame_jdot_qdot(
     frame: FrameId,
     rf: ReferenceFrame,
 ) -> Result<Vector6<f64>> {
-    forward_kinematics_vel(model, data, q, v)?;
-    data.a[0] = Motion::zero();
-    for i in 1..model.njoints {
-        let p = model.parents[i];
-        let vj = model.joints[i].motion(v[i - 1]);
-        data.a[i] = data.liMi[i].act_inv_motion(&data.a[p]) + data.v[i].cross(&vj);
-    }
+    model.check_vector("q", q)?;
+    model.check_vector("v", v)?;
+    fk_acc_pass(model, data, q, v, None);
     Ok(frame_classical_acceleration(model, data, frame, rf).to_vector())
 }

@@ -1,24 +1,167 @@
 //! Forward kinematics: joint placements, and optionally body velocities and
 //! accelerations.
 //!
-//! Writes `data.liMi`, `data.oMi` (and `data.v`, `data.a`). Velocities and
-//! accelerations are spatial, in each body's joint frame, without gravity.
-//! Operational frames are not updated: call
+//! Writes `data.liMi`, `data.oMi`, `data.jsc` (and `data.v`, `data.a`).
+//! Velocities and accelerations are spatial, in each body's joint frame,
+//! without gravity. Operational frames are not updated: call
 //! [`update_frame_placements`](super::update_frame_placements) or
 //! [`frame_placement`](super::frame_placement).
+//!
+//! Each step uses the joint's fast paths (see [`Rot3`]): with the placement
+//! rotation and the joint rotation about coordinate axes, `oRi = oRp·Rpl·Rq`
+//! only mixes columns, and the sine and cosine come from
+//! [`sin_cos`](crate::spatial::sin_cos).
+
+use nalgebra::{Matrix3, Vector3};
 
 use crate::error::Result;
-use crate::model::{Data, Model};
-use crate::spatial::Motion;
+use crate::model::{Data, Model, Rot3};
+use crate::spatial::{cross, sin_cos, Motion, OriginInertia, Se3};
+
+/// `m · Rot(axis K)`: mixes two columns.
+#[inline(always)]
+pub(crate) fn rot_cols<const K: usize>(m: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+    let i = (K + 1) % 3;
+    let j = (K + 2) % 3;
+    let mut out = *m;
+    for r in 0..3 {
+        let (a, b) = (m[(r, i)], m[(r, j)]);
+        out[(r, i)] = c * a + s * b;
+        out[(r, j)] = c * b - s * a;
+    }
+    out
+}
+
+/// The rotation matrix about axis K.
+#[inline(always)]
+pub(crate) fn axis_matrix<const K: usize>(s: f64, c: f64) -> Matrix3<f64> {
+    let i = (K + 1) % 3;
+    let j = (K + 2) % 3;
+    let mut out = Matrix3::zeros();
+    out[(K, K)] = 1.0;
+    out[(i, i)] = c;
+    out[(j, j)] = c;
+    out[(j, i)] = s;
+    out[(i, j)] = -s;
+    out
+}
+
+/// Fast forward-kinematics step: revolute about axis K, placement rotation
+/// the identity (`PID`) or about axis PK.
+#[inline(always)]
+fn fk_fast<const K: usize, const PK: usize, const PID: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    let jc = &model.jconst[i];
+    let p = model.parents[i];
+    let (s, c) = sin_cos(qi);
+    let (ps, pc) = jc.pl_sc;
+    let t = jc.pl_t;
+    let liR = if PID { axis_matrix::<K>(s, c) } else { rot_cols::<K>(&axis_matrix::<PK>(ps, pc), s, c) };
+    let oMp = &data.oMi[p];
+    let oRpl = if PID { oMp.rotation } else { rot_cols::<PK>(&oMp.rotation, ps, pc) };
+    let oR = rot_cols::<K>(&oRpl, s, c);
+    let oT = crate::spatial::mat3_vec(&oMp.rotation, &t) + oMp.translation;
+    data.oMi[i] = Se3::new(oR, oT);
+    data.liMi[i] = Se3::new(liR, t);
+    data.jsc[i] = (s, c);
+}
+
+/// The joint placement only (no world placement): writes `data.jsc[i]`
+/// and `data.liMi[i]`.
+#[inline(always)]
+fn li_fast<const K: usize, const PK: usize, const PID: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    let jc = &model.jconst[i];
+    let (s, c) = sin_cos(qi);
+    let (ps, pc) = jc.pl_sc;
+    let liR = if PID { axis_matrix::<K>(s, c) } else { rot_cols::<K>(&axis_matrix::<PK>(ps, pc), s, c) };
+    data.liMi[i] = Se3::new(liR, jc.pl_t);
+    data.jsc[i] = (s, c);
+}
+
+/// `liMi` and `jsc` of joint `i` at coordinate `qi`, without `oMi`.
+#[inline(always)]
+pub(crate) fn li_step(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    match model.jconst[i].code {
+        1 => li_fast::<0, 0, false>(model, data, i, qi),
+        2 => li_fast::<0, 1, false>(model, data, i, qi),
+        3 => li_fast::<0, 2, false>(model, data, i, qi),
+        4 => li_fast::<0, 0, true>(model, data, i, qi),
+        5 => li_fast::<1, 0, false>(model, data, i, qi),
+        6 => li_fast::<1, 1, false>(model, data, i, qi),
+        7 => li_fast::<1, 2, false>(model, data, i, qi),
+        8 => li_fast::<1, 0, true>(model, data, i, qi),
+        9 => li_fast::<2, 0, false>(model, data, i, qi),
+        10 => li_fast::<2, 1, false>(model, data, i, qi),
+        11 => li_fast::<2, 2, false>(model, data, i, qi),
+        12 => li_fast::<2, 0, true>(model, data, i, qi),
+        _ => fk_general(model, data, i, qi),
+    }
+}
+
+/// One forward-kinematics step for joint `i` at coordinate `qi`: writes
+/// `data.jsc[i]`, `data.liMi[i]`, `data.oMi[i]`.
+#[inline(always)]
+pub(crate) fn fk_step(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    match model.jconst[i].code {
+        1 => fk_fast::<0, 0, false>(model, data, i, qi),
+        2 => fk_fast::<0, 1, false>(model, data, i, qi),
+        3 => fk_fast::<0, 2, false>(model, data, i, qi),
+        4 => fk_fast::<0, 0, true>(model, data, i, qi),
+        5 => fk_fast::<1, 0, false>(model, data, i, qi),
+        6 => fk_fast::<1, 1, false>(model, data, i, qi),
+        7 => fk_fast::<1, 2, false>(model, data, i, qi),
+        8 => fk_fast::<1, 0, true>(model, data, i, qi),
+        9 => fk_fast::<2, 0, false>(model, data, i, qi),
+        10 => fk_fast::<2, 1, false>(model, data, i, qi),
+        11 => fk_fast::<2, 2, false>(model, data, i, qi),
+        12 => fk_fast::<2, 0, true>(model, data, i, qi),
+        _ => fk_general(model, data, i, qi),
+    }
+}
+
+/// Forward-kinematics step without fast paths.
+#[inline(never)]
+fn fk_general(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    let jc = &model.jconst[i];
+    let p = model.parents[i];
+    let (rq, tq, sc) = if jc.revolute {
+        let (s, c) = sin_cos(qi);
+        let rq = match jc.axis_k {
+            0 => Rot3::X(s, c),
+            1 => Rot3::Y(s, c),
+            2 => Rot3::Z(s, c),
+            _ => Rot3::about(&model.joints[i].axis, s, c),
+        };
+        (rq, None, (s, c))
+    } else {
+        (Rot3::Identity, Some(model.joints[i].axis.vector() * qi), (0.0, 1.0))
+    };
+    let (liR, liT) = match jc.pl_rot {
+        Rot3::Identity => (rq.matrix(), match tq {
+            None => jc.pl_t,
+            Some(t) => jc.pl_t + t,
+        }),
+        ref pl => (rq.right_mul(&pl.matrix()), match tq {
+            None => jc.pl_t,
+            Some(t) => jc.pl_t + pl.mul_vec(&t),
+        }),
+    };
+    let oMi = if p == 0 {
+        Se3::new(liR, liT)
+    } else {
+        let oMp = &data.oMi[p];
+        let oR = rq.right_mul(&jc.pl_rot.right_mul(&oMp.rotation));
+        Se3::new(oR, crate::spatial::mat3_vec(&oMp.rotation, &liT) + oMp.translation)
+    };
+    data.oMi[i] = oMi;
+    data.liMi[i] = Se3::new(liR, liT);
+    data.jsc[i] = sc;
+}
 
 /// Placements of every joint for configuration `q`.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_vector("q", q)?;
     for i in 1..model.njoints {
-        let liMi = model.joints[i].placement(&model.jointPlacements[i], q[i - 1]);
-        let p = model.parents[i];
-        data.oMi[i] = if p == 0 { liMi } else { data.oMi[p].compose(&liMi) };
-        data.liMi[i] = liMi;
+        fk_step(model, data, i, q[i - 1]);
     }
     Ok(())
 }
@@ -29,13 +172,40 @@ pub fn forward_kinematics_vel(model: &Model, data: &mut Data, q: &[f64], v: &[f6
     model.check_vector("v", v)?;
     data.v[0] = Motion::zero();
     for i in 1..model.njoints {
-        let liMi = model.joints[i].placement(&model.jointPlacements[i], q[i - 1]);
+        fk_step(model, data, i, q[i - 1]);
         let p = model.parents[i];
-        data.oMi[i] = if p == 0 { liMi } else { data.oMi[p].compose(&liMi) };
-        data.v[i] = liMi.act_inv_motion(&data.v[p]) + model.joints[i].motion(v[i - 1]);
-        data.liMi[i] = liMi;
+        let t = data.liMi[i].translation;
+        with_joint!(model, data, i, |j| {
+            let mut vi = inv_motion(&j, &t, &data.v[p]);
+            j.add_motion(&mut vi, v[i - 1]);
+            data.v[i] = vi;
+        });
     }
     Ok(())
+}
+
+/// Placements, velocities and accelerations for (q, v, a), or q̈ = 0 when
+/// `a` is `None` (the bias accelerations J̇q̇ of every body).
+#[inline(always)]
+pub(crate) fn fk_acc_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: Option<&[f64]>) {
+    data.v[0] = Motion::zero();
+    data.a[0] = Motion::zero();
+    for i in 1..model.njoints {
+        fk_step(model, data, i, q[i - 1]);
+        let p = model.parents[i];
+        let t = data.liMi[i].translation;
+        let qd = v[i - 1];
+        with_joint!(model, data, i, |j| {
+            let mut vi = inv_motion(&j, &t, &data.v[p]);
+            j.add_motion(&mut vi, qd);
+            let mut ai = inv_motion(&j, &t, &data.a[p]) + j.cross_motion(&vi, qd);
+            if let Some(a) = a {
+                j.add_motion(&mut ai, a[i - 1]);
+            }
+            data.v[i] = vi;
+            data.a[i] = ai;
+        });
+    }
 }
 
 /// Placements, spatial velocities (`data.v`) and spatial accelerations
@@ -44,18 +214,343 @@ pub fn forward_kinematics_acc(model: &Model, data: &mut Data, q: &[f64], v: &[f6
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
     model.check_vector("a", a)?;
-    data.v[0] = Motion::zero();
-    data.a[0] = Motion::zero();
-    for i in 1..model.njoints {
-        let jm = &model.joints[i];
-        let liMi = jm.placement(&model.jointPlacements[i], q[i - 1]);
-        let p = model.parents[i];
-        data.oMi[i] = if p == 0 { liMi } else { data.oMi[p].compose(&liMi) };
-        let vj = jm.motion(v[i - 1]);
-        let vi = liMi.act_inv_motion(&data.v[p]) + vj;
-        data.a[i] = liMi.act_inv_motion(&data.a[p]) + jm.motion(a[i - 1]) + vi.cross(&vj);
-        data.v[i] = vi;
-        data.liMi[i] = liMi;
-    }
+    fk_acc_pass(model, data, q, v, Some(a));
     Ok(())
+}
+
+/// `x × (q·e_k)` for a coordinate axis k, or `x × (q·a)` for a general axis.
+#[inline(always)]
+pub(crate) fn cross_axis(model: &Model, i: usize, x: &Vector3<f64>, q: f64) -> Vector3<f64> {
+    match model.jconst[i].axis_k {
+        0 => Vector3::new(0.0, x.z * q, -x.y * q),
+        1 => Vector3::new(-x.z * q, 0.0, x.x * q),
+        2 => Vector3::new(x.y * q, -x.x * q, 0.0),
+        _ => cross(x, &(model.joints[i].axis.vector() * q)),
+    }
+}
+
+/// `m × (S·q)`: the motion cross product with joint i's motion at rate q.
+#[inline(always)]
+pub(crate) fn cross_joint_motion(model: &Model, i: usize, m: &Motion, q: f64) -> Motion {
+    if model.jconst[i].revolute {
+        Motion { v: cross_axis(model, i, &m.v, q), w: cross_axis(model, i, &m.w, q) }
+    } else {
+        Motion { v: cross_axis(model, i, &m.w, q), w: Vector3::zeros() }
+    }
+}
+
+/// `m + S·q`.
+#[inline(always)]
+pub(crate) fn add_joint_motion(model: &Model, i: usize, m: &mut Motion, q: f64) {
+    let jc = &model.jconst[i];
+    let x = if jc.revolute { &mut m.w } else { &mut m.v };
+    match jc.axis_k {
+        k @ 0..=2 => x[k] += q,
+        _ => *x += model.joints[i].axis.vector() * q,
+    }
+}
+
+/// The joint-dependent operations of the per-joint recursions (the rotation
+/// of `liMi`, the joint motion S), implemented once with compile-time fast
+/// paths ([`FastJoint`]) and once in general ([`GenJoint`]); see
+/// [`with_joint!`].
+pub(crate) trait JointOps {
+    /// `liR · x`.
+    fn rot(&self, x: &Vector3<f64>) -> Vector3<f64>;
+    /// `liRᵀ · x`.
+    fn rot_t(&self, x: &Vector3<f64>) -> Vector3<f64>;
+    /// `m += S·q`.
+    fn add_motion(&self, m: &mut Motion, q: f64);
+    /// `m × (S·q)`.
+    fn cross_motion(&self, m: &Motion, q: f64) -> Motion;
+    /// `Sᵀ·f`.
+    fn project(&self, f: &crate::spatial::Force) -> f64;
+    /// The inertia `Y` (in the joint frame) rotated into the parent's axes:
+    /// `h → R h`, `I → R I Rᵀ` (no shift of origin).
+    fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia;
+    /// `Y·S`, the momentum of the joint's unit motion.
+    fn inertia_times_s(&self, y: &OriginInertia) -> crate::spatial::Force;
+    /// `t × x` with `t` the translation of `liMi`.
+    #[inline(always)]
+    fn cross_t(&self, t: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
+        cross(t, x)
+    }
+}
+
+/// `R I Rᵀ` for a rotation about coordinate axis K (I symmetric).
+#[inline(always)]
+fn congruence_axis<const K: usize>(m: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+    let i = (K + 1) % 3;
+    let j = (K + 2) % 3;
+    let (ii, jj, ij, ik, jk) = (m[(i, i)], m[(j, j)], m[(i, j)], m[(i, K)], m[(j, K)]);
+    let (cc, ss, cs) = (c * c, s * s, c * s);
+    let cs_ij = 2.0 * cs * ij;
+    let mut out = *m;
+    out[(i, i)] = cc * ii - cs_ij + ss * jj;
+    out[(j, j)] = ss * ii + cs_ij + cc * jj;
+    let nij = cs * (ii - jj) + (cc - ss) * ij;
+    out[(i, j)] = nij;
+    out[(j, i)] = nij;
+    let nik = c * ik - s * jk;
+    let njk = s * ik + c * jk;
+    out[(i, K)] = nik;
+    out[(K, i)] = nik;
+    out[(j, K)] = njk;
+    out[(K, j)] = njk;
+    out
+}
+
+/// [`shift_inertia`] for `t = t_A e_A`.
+#[inline(always)]
+fn shift_inertia_axis<const A: usize>(y: &OriginInertia, t: &Vector3<f64>) -> OriginInertia {
+    let ta = t[A];
+    let m = y.m;
+    let mut h = y.h;
+    // d = 2 t·h + m|t|², and −(t hᵀ + h tᵀ + m t tᵀ) touches row/column A only.
+    let d = ta * (2.0 * h[A] + m * ta);
+    let mut I = y.I;
+    for k in 0..3 {
+        I[(k, k)] += d;
+    }
+    I[(A, A)] -= ta * (2.0 * h[A] + m * ta);
+    for k in [(A + 1) % 3, (A + 2) % 3] {
+        let e = ta * h[k];
+        I[(A, k)] -= e;
+        I[(k, A)] -= e;
+    }
+    h[A] += m * ta;
+    OriginInertia { m, h, I }
+}
+
+/// [`shift_inertia`] using the sparsity of the translation recorded in
+/// `t_axis` (see [`JointConst`](crate::model::JointConst)).
+#[inline(always)]
+pub(crate) fn shift_inertia_sparse(y: &OriginInertia, t: &Vector3<f64>, t_axis: u8) -> OriginInertia {
+    match t_axis {
+        0 => shift_inertia_axis::<0>(y, t),
+        1 => shift_inertia_axis::<1>(y, t),
+        2 => shift_inertia_axis::<2>(y, t),
+        _ => shift_inertia(y, t),
+    }
+}
+
+/// The same inertia with its origin moved to −t: i.e. expressed in a frame
+/// whose origin sees this frame's origin at `t` (axes unchanged).
+#[inline(always)]
+pub(crate) fn shift_inertia(y: &OriginInertia, t: &Vector3<f64>) -> OriginInertia {
+    let m = y.m;
+    let hr = y.h;
+    let mt = t * m;
+    let d = 2.0 * t.dot(&hr) + mt.dot(t);
+    let a = hr + mt * 0.5;
+    let I = &y.I;
+    let xx = I[(0, 0)] + d - 2.0 * t.x * a.x;
+    let yy = I[(1, 1)] + d - 2.0 * t.y * a.y;
+    let zz = I[(2, 2)] + d - 2.0 * t.z * a.z;
+    let xy = I[(0, 1)] - (t.x * a.y + a.x * t.y);
+    let xz = I[(0, 2)] - (t.x * a.z + a.x * t.z);
+    let yz = I[(1, 2)] - (t.y * a.z + a.y * t.z);
+    OriginInertia { m, h: hr + mt, I: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz) }
+}
+
+/// Rotation about axis K of a vector: `Rot·x` (`TR = false`) or `Rotᵀ·x`.
+#[inline(always)]
+fn rot_axis<const K: usize, const TR: bool>(x: &Vector3<f64>, s: f64, c: f64) -> Vector3<f64> {
+    let i = (K + 1) % 3;
+    let j = (K + 2) % 3;
+    let s = if TR { -s } else { s };
+    let mut out = *x;
+    out[i] = c * x[i] - s * x[j];
+    out[j] = s * x[i] + c * x[j];
+    out
+}
+
+/// A revolute joint about coordinate axis K whose placement rotation is the
+/// identity (`PID`) or about coordinate axis PK.
+#[derive(Clone, Copy)]
+pub(crate) struct FastJoint<const K: usize, const PK: usize, const PID: bool> {
+    s: f64,
+    c: f64,
+    ps: f64,
+    pc: f64,
+    ta: u8,
+}
+
+impl<const K: usize, const PK: usize, const PID: bool> FastJoint<K, PK, PID> {
+    #[inline(always)]
+    pub(crate) fn new(model: &Model, data: &Data, i: usize) -> Self {
+        let (s, c) = data.jsc[i];
+        let (ps, pc) = model.jconst[i].pl_sc;
+        Self { s, c, ps, pc, ta: model.jconst[i].t_axis }
+    }
+}
+
+impl<const K: usize, const PK: usize, const PID: bool> JointOps for FastJoint<K, PK, PID> {
+    #[inline(always)]
+    fn rot(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        let y = rot_axis::<K, false>(x, self.s, self.c);
+        if PID { y } else { rot_axis::<PK, false>(&y, self.ps, self.pc) }
+    }
+    #[inline(always)]
+    fn rot_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        let y = if PID { *x } else { rot_axis::<PK, true>(x, self.ps, self.pc) };
+        rot_axis::<K, true>(&y, self.s, self.c)
+    }
+    #[inline(always)]
+    fn add_motion(&self, m: &mut Motion, q: f64) {
+        m.w[K] += q;
+    }
+    #[inline(always)]
+    fn cross_motion(&self, m: &Motion, q: f64) -> Motion {
+        // x × (q e_K) has components i: x_j q, j: −x_i q.
+        let i = (K + 1) % 3;
+        let j = (K + 2) % 3;
+        let mut v = Vector3::zeros();
+        let mut w = Vector3::zeros();
+        v[i] = m.v[j] * q;
+        v[j] = -m.v[i] * q;
+        w[i] = m.w[j] * q;
+        w[j] = -m.w[i] * q;
+        Motion { v, w }
+    }
+    #[inline(always)]
+    fn project(&self, f: &crate::spatial::Force) -> f64 {
+        f.n[K]
+    }
+    #[inline(always)]
+    fn cross_t(&self, t: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
+        match self.ta {
+            0 => cross_axis_t::<0>(t, x),
+            1 => cross_axis_t::<1>(t, x),
+            2 => cross_axis_t::<2>(t, x),
+            _ => cross(t, x),
+        }
+    }
+    #[inline(always)]
+    fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia {
+        let h = rot_axis::<K, false>(&y.h, self.s, self.c);
+        let I = congruence_axis::<K>(&y.I, self.s, self.c);
+        if PID {
+            OriginInertia { m: y.m, h, I }
+        } else {
+            OriginInertia {
+                m: y.m,
+                h: rot_axis::<PK, false>(&h, self.ps, self.pc),
+                I: congruence_axis::<PK>(&I, self.ps, self.pc),
+            }
+        }
+    }
+    #[inline(always)]
+    fn inertia_times_s(&self, y: &OriginInertia) -> crate::spatial::Force {
+        // f = −h × e_K, n = I e_K.
+        let i = (K + 1) % 3;
+        let j = (K + 2) % 3;
+        let mut f = Vector3::zeros();
+        f[i] = -y.h[j];
+        f[j] = y.h[i];
+        crate::spatial::Force { f, n: y.I.column(K).into_owned() }
+    }
+}
+
+/// Any joint, through `data.liMi[i]` and the joint model.
+pub(crate) struct GenJoint<'a> {
+    model: &'a Model,
+    r: Matrix3<f64>,
+    i: usize,
+}
+
+impl<'a> GenJoint<'a> {
+    #[inline(always)]
+    pub(crate) fn new(model: &'a Model, data: &Data, i: usize) -> Self {
+        Self { model, r: data.liMi[i].rotation, i }
+    }
+}
+
+impl JointOps for GenJoint<'_> {
+    #[inline(always)]
+    fn rot(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        crate::spatial::mat3_vec(&self.r, x)
+    }
+    #[inline(always)]
+    fn rot_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        crate::spatial::mat3_tr_vec(&self.r, x)
+    }
+    #[inline(always)]
+    fn add_motion(&self, m: &mut Motion, q: f64) {
+        add_joint_motion(self.model, self.i, m, q)
+    }
+    #[inline(always)]
+    fn cross_motion(&self, m: &Motion, q: f64) -> Motion {
+        cross_joint_motion(self.model, self.i, m, q)
+    }
+    #[inline(always)]
+    fn project(&self, f: &crate::spatial::Force) -> f64 {
+        self.model.joints[self.i].project(f)
+    }
+    #[inline(always)]
+    fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia {
+        y.transformed(&Se3::new(self.r, Vector3::zeros()))
+    }
+    #[inline(always)]
+    fn inertia_times_s(&self, y: &OriginInertia) -> crate::spatial::Force {
+        y.mul_motion(&self.model.joints[self.i].motion_subspace())
+    }
+}
+
+/// Runs `$body` with `$j` bound to the [`JointOps`] of joint `$i`: a
+/// [`FastJoint`] specialised at compile time when the joint has a fast path
+/// (`jconst[i].code`), else a [`GenJoint`]. Needs `data.jsc[i]` and
+/// `data.liMi[i]` for the current q.
+macro_rules! with_joint {
+    ($model:expr, $data:expr, $i:expr, |$j:ident| $body:block) => {{
+        use $crate::algorithms::kinematics::{FastJoint, GenJoint};
+        match $model.jconst[$i].code {
+            1 => { let $j = FastJoint::<0, 0, false>::new($model, $data, $i); $body }
+            2 => { let $j = FastJoint::<0, 1, false>::new($model, $data, $i); $body }
+            3 => { let $j = FastJoint::<0, 2, false>::new($model, $data, $i); $body }
+            4 => { let $j = FastJoint::<0, 0, true>::new($model, $data, $i); $body }
+            5 => { let $j = FastJoint::<1, 0, false>::new($model, $data, $i); $body }
+            6 => { let $j = FastJoint::<1, 1, false>::new($model, $data, $i); $body }
+            7 => { let $j = FastJoint::<1, 2, false>::new($model, $data, $i); $body }
+            8 => { let $j = FastJoint::<1, 0, true>::new($model, $data, $i); $body }
+            9 => { let $j = FastJoint::<2, 0, false>::new($model, $data, $i); $body }
+            10 => { let $j = FastJoint::<2, 1, false>::new($model, $data, $i); $body }
+            11 => { let $j = FastJoint::<2, 2, false>::new($model, $data, $i); $body }
+            12 => { let $j = FastJoint::<2, 0, true>::new($model, $data, $i); $body }
+            _ => { let $j = GenJoint::new($model, $data, $i); $body }
+        }
+    }};
+}
+pub(crate) use with_joint;
+
+/// `liMi⁻¹ · m` through the joint's operations.
+#[inline(always)]
+pub(crate) fn inv_motion<J: JointOps>(j: &J, t: &Vector3<f64>, m: &Motion) -> Motion {
+    Motion { v: j.rot_t(&(m.v - cross(t, &m.w))), w: j.rot_t(&m.w) }
+}
+
+/// `t × x` for `t = t_A e_A`.
+#[inline(always)]
+fn cross_axis_t<const A: usize>(t: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
+    let i = (A + 1) % 3;
+    let j = (A + 2) % 3;
+    let mut out = Vector3::zeros();
+    out[i] = -t[A] * x[j];
+    out[j] = t[A] * x[i];
+    out
+}
+
+/// `liMi · f` through the joint's operations.
+#[inline(always)]
+pub(crate) fn act_force<J: JointOps>(j: &J, t: &Vector3<f64>, f: &crate::spatial::Force) -> crate::spatial::Force {
+    let lin = j.rot(&f.f);
+    crate::spatial::Force { f: lin, n: j.rot(&f.n) + cross(t, &lin) }
+}
+
+/// `liMi · f` using the sparsity of a translation along one axis (worth it
+/// where the same transform is applied many times, as in CRBA's chains).
+#[inline(always)]
+pub(crate) fn act_force_sparse<J: JointOps>(j: &J, t: &Vector3<f64>, f: &crate::spatial::Force) -> crate::spatial::Force {
+    let lin = j.rot(&f.f);
+    crate::spatial::Force { f: lin, n: j.rot(&f.n) + j.cross_t(t, &lin) }
 }

@@ -17,7 +17,7 @@ mod frames;
 mod gravity;
 mod jacobian;
 mod jdot_qdot;
-mod kinematics;
+pub(crate) mod kinematics;
 mod rnea;
 
 pub use aba::aba;

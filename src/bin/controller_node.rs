@@ -1,73 +1,465 @@
-//! `controller_node` — first version: a stand-in for the task-space
-//! controller.
+//! `controller_node` — the lab's task-space controller on ROS.
 //!
-//! Answers every `/joint_states` message with one `/command`
-//! (sensor_msgs/JointState, the interface of locosim's
-//! ros_impedance_controller): the six UR5 joint names, position = the
-//! measured q (hold), velocity = 0, effort = 0, and the state's stamp, so a
-//! lockstep simulator can match the answer to the state. Messages that do
-//! not carry six positions are skipped with a warning.
+//! Runs a `ControlSession` (the offline runner's controller code) and talks
+//! the locosim interface:
+//!
+//! * takes `/joint_states` (sensor_msgs/JointState; joints matched by name,
+//!   any order, extra joints ignored); the time is the state's stamp read
+//!   on the simulator's step grid (`interface::StepClock`), so it is the
+//!   simulator's own t;
+//! * answers each state on `/command` (sensor_msgs/JointState, the model's
+//!   joint names in order, header.stamp = the state's stamp so a lockstep
+//!   simulator can match it): effort = τ, position and velocity = the
+//!   measured q and q̇, so whatever the simulator's impedance gains, the PD
+//!   part is zero and the command is a pure torque;
+//! * publishes `/tracking_error` (geometry_msgs/Vector3Stamped, p_des − p,
+//!   world frame) and for 6D tasks `/orientation_error` (the world-frame
+//!   angle-axis error) every `~error_every` ticks (10), for rqt_plot;
+//! * publishes `/ee_ref` (visualization_msgs/MarkerArray, frame `world`):
+//!   the actual (red, id 0) and desired (blue, id 1) positions, and the
+//!   desired frame's axes for 6D tasks, at `~display_rate` Hz (30);
+//! * takes `~target` (geometry_msgs/PoseStamped, frame "" or `world`) and
+//!   moves the reference there smoothly (minimum jerk over
+//!   `~target_duration` s, 2); a zero quaternion keeps the desired
+//!   orientation;
+//! * publishes `~status` (std_msgs/String, latched, JSON): the event
+//!   (`started`, `reconfigured`, `refused`), the time, the running law and
+//!   the configuration in force.
+//!
+//! Private parameters: `~exercise` (the preset, default 2.1) and the
+//! runner's `--set` names (`controller`, `kx`, `dx`, `ko`, `do`, `kq`, `dq`,
+//! `kp`, `kd`, `rho`, `q0`, ...; an empty value means the preset's). They
+//! are read again every `~poll_period` s (0.1): a change builds the new
+//! configuration and switches to it between two ticks (bumpless); an
+//! unknown name or bad value is refused with an error naming it, and the
+//! running controller stays.
+//!
+//! Messages that cannot be used (a missing joint, fields of the wrong
+//! length, NaN) are refused with a throttled warning, and no command is
+//! sent for them; so is a state the controller fails on.
+//!
+//! With `~simulate` true (or `~sim` = `in_process`) the node runs the
+//! simulator itself (the offline runner's step code) and publishes
+//! `/joint_states`, `/clock` and `/arrow` instead of answering a
+//! simulator; it takes `/wrench` like `sim_node`. `~mode` realtime paces it
+//! at 1/dt on the wall clock; lockstep runs as fast as it goes (or at
+//! `~real_time_factor` × the wall clock). `~steps` N stops it after N steps;
+//! `~min_subscribers` N waits for N `/joint_states` subscribers first.
 
+#![allow(non_snake_case)]
+
+mod ros_common;
+
+use std::collections::BTreeMap;
 use std::process::ExitCode;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
 
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use ros_common::*;
+use rosrust_msg::geometry_msgs::{PoseStamped, Vector3Stamped};
+use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
+use rosrust_msg::std_msgs::String as StringMsg;
+use rosrust_msg::visualization_msgs::MarkerArray;
+use task_space_control::experiment::{ControlSession, Experiment, ExperimentConfig};
+use task_space_control::interface::{ee_markers, ControlEndpoint, LiveConfig, StepClock, Tick, MARKER_FRAME};
+use task_space_control::orientation::orientation_error;
+use task_space_control::Model;
 
-const JOINT_NAMES: [&str; 6] = [
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
+const NODE: &str = "controller_node";
+const DEFAULT_EXERCISE: &str = "2.1";
+
+/// Options of the node itself; every other private parameter is a setting
+/// of the configuration.
+const NODE_OPTIONS: &[&str] = &[
+    "sim",
+    "simulate",
+    "mode",
+    "target_duration",
+    "display_rate",
+    "error_every",
+    "poll_period",
+    "steps",
+    "real_time_factor",
+    "urdf_file",
+    "min_subscribers",
 ];
 
-/// The command answering `state`, or why there is none.
-fn command_for(state: &JointState) -> Result<JointState, String> {
-    let n = JOINT_NAMES.len();
-    if state.position.len() != n {
-        return Err(format!(
-            "/joint_states has {} positions, expected {n}",
-            state.position.len()
-        ));
-    }
-    let mut cmd = JointState::default();
-    cmd.header.stamp = state.header.stamp;
-    cmd.name = JOINT_NAMES.iter().map(|s| s.to_string()).collect();
-    cmd.position = state.position.clone();
-    cmd.velocity = vec![0.0; n];
-    cmd.effort = vec![0.0; n];
-    Ok(cmd)
+type Params = BTreeMap<String, Result<String, String>>;
+
+enum Input {
+    State(JointState),
+    Target(PoseStamped),
 }
 
-fn run() -> Result<(), String> {
-    let command = rosrust::publish::<JointState>("/command", 10)
-        .map_err(|e| format!("cannot advertise /command: {e}"))?;
-    let _state_sub = rosrust::subscribe("/joint_states", 10, move |state: JointState| {
-        match command_for(&state) {
-            Ok(cmd) => {
-                if let Err(e) = command.send(cmd) {
-                    rosrust::ros_warn_throttle!(1.0, "controller_node: cannot publish /command: {}", e);
+/// The settings part of the parameters (errors logged here).
+fn settings_of(params: &Params, reported: &mut Vec<String>) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    for (k, v) in params {
+        if NODE_OPTIONS.contains(&k.as_str()) {
+            continue;
+        }
+        match v {
+            Ok(text) => {
+                out.insert(k.clone(), text.clone());
+            }
+            Err(e) => {
+                if !reported.contains(e) {
+                    rosrust::ros_err!("{}: ~{} refused: {}", NODE, k, e);
+                    reported.push(e.clone());
                 }
             }
-            // rosrust's log macros expand to statements: keep the braces.
-            Err(e) => {
-                rosrust::ros_warn_throttle!(1.0, "controller_node: {}", e);
+        }
+    }
+    out
+}
+
+/// Publishers of what the controller shows.
+struct Outputs {
+    command: rosrust::Publisher<Exact<JointState>>,
+    tracking: rosrust::Publisher<Exact<Vector3Stamped>>,
+    orientation: rosrust::Publisher<Exact<Vector3Stamped>>,
+    ee_ref: rosrust::Publisher<MarkerArray>,
+    status: rosrust::Publisher<StringMsg>,
+    markers: Every,
+    error_every: u64,
+    ticks: u64,
+}
+
+impl Outputs {
+    fn new(params: &Params) -> Result<Self, String> {
+        let adv = |e: rosrust::error::Error, t: &str| format!("cannot advertise {t}: {e}");
+        let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| adv(e, "~status"))?;
+        status.set_latching(true);
+        let every = option_f64(params, "error_every", 10.0, NODE);
+        Ok(Self {
+            command: rosrust::publish("/command", 100).map_err(|e| adv(e, "/command"))?,
+            tracking: rosrust::publish("/tracking_error", 1000).map_err(|e| adv(e, "/tracking_error"))?,
+            orientation: rosrust::publish("/orientation_error", 1000).map_err(|e| adv(e, "/orientation_error"))?,
+            ee_ref: rosrust::publish("/ee_ref", 10).map_err(|e| adv(e, "/ee_ref"))?,
+            status,
+            markers: Every::hz(option_f64(params, "display_rate", 30.0, NODE)),
+            error_every: if every >= 1.0 { every as u64 } else { 1 },
+            ticks: 0,
+        })
+    }
+
+    /// After a tick of `session` on the state stamped `stamp`: the error
+    /// topics every `error_every` ticks, the markers at the display rate.
+    fn after_tick(&mut self, session: &ControlSession, stamp: rosrust::Time) {
+        let Some(r) = session.last_reference() else { return };
+        let task = &session.task;
+        let six_d = session.config.controller.kind.is_6d();
+        if self.ticks % self.error_every == 0 {
+            let e = r.position.p - task.p;
+            if let Err(err) = self.tracking.send(Exact(vector3_stamped(stamp, &e))) {
+                rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /tracking_error: {}", NODE, err);
+            }
+            if six_d {
+                let eo = orientation_error(&task.R, &r.orientation.R);
+                let _ = self.orientation.send(Exact(vector3_stamped(stamp, &eo)));
             }
         }
+        self.ticks += 1;
+        if self.markers.due() {
+            let specs = ee_markers(&task.p, &r.position.p, six_d.then_some(&r.orientation.R));
+            if let Err(err) = self.ee_ref.send(marker_array(&specs, stamp)) {
+                rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /ee_ref: {}", NODE, err);
+            }
+        }
+    }
+
+    fn status(&self, event: &str, t: f64, session: &ControlSession, message: &str) {
+        let json = serde_json::json!({
+            "event": event,
+            "t": t,
+            "controller": session.controller_name(),
+            "exercise": session.config.exercise,
+            "message": message,
+            "config": session.config,
+        });
+        if let Err(e) = self.status.send(StringMsg { data: json.to_string() }) {
+            rosrust::ros_warn!("{}: cannot publish ~status: {}", NODE, e);
+        }
+    }
+}
+
+/// Reads the parameters again and switches configuration if they changed.
+struct Reconfigurer {
+    live: LiveConfig,
+    reported: Vec<String>,
+    every: Every,
+    params: Params,
+}
+
+impl Reconfigurer {
+    /// The first configuration from the parameters. Falls back to the plain
+    /// preset if the settings give one that does not build.
+    fn start(model: &Model, period: f64) -> Result<(Self, ExperimentConfig), String> {
+        let params = private_params()?;
+        let mut live = LiveConfig::new(DEFAULT_EXERCISE).map_err(|e| e.to_string())?;
+        let mut reported = Vec::new();
+        let settings = settings_of(&params, &mut reported);
+        let update = live.update(&settings).ok_or("no configuration")?;
+        for r in &update.refused {
+            rosrust::ros_err!("{}: {}", NODE, r);
+        }
+        let mut config = update.config;
+        if let Err(e) = config.validate(model.nv).and_then(|_| model.frame_id(&config.frame).map(|_| ())) {
+            rosrust::ros_err!("{}: the settings give a configuration that does not build ({}); using preset {} as it is", NODE, e, live.exercise());
+            config = ExperimentConfig::preset(live.exercise()).map_err(|e| e.to_string())?;
+        }
+        Ok((Self { live, reported, every: Every::hz(1.0 / period.max(1e-3)), params }, config))
+    }
+
+    /// At most every poll period: the new configuration, if the parameters
+    /// changed and give a new one (refusals logged and reported).
+    fn poll(&mut self, out: &Outputs, t: f64, session: &ControlSession) -> Option<ExperimentConfig> {
+        if !self.every.due() {
+            return None;
+        }
+        match private_params() {
+            Ok(p) => self.params = p,
+            Err(e) => {
+                rosrust::ros_warn_throttle!(5.0, "{}: cannot read the parameters: {}", NODE, e);
+                return None;
+            }
+        }
+        let settings = settings_of(&self.params, &mut self.reported);
+        let update = self.live.update(&settings)?;
+        for r in &update.refused {
+            rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
+            out.status("refused", t, session, r);
+        }
+        (update.config != session.config).then_some(update.config)
+    }
+
+    fn target_duration(&self) -> f64 {
+        let d = option_f64(&self.params, "target_duration", 2.0, NODE);
+        if d > 0.0 {
+            d
+        } else {
+            2.0
+        }
+    }
+}
+
+/// Logs and reports the outcome of a switch.
+fn report_switch(result: Result<(), task_space_control::Error>, out: &Outputs, t: f64, session: &ControlSession) {
+    match result {
+        Ok(()) => {
+            rosrust::ros_info!("{}: t = {:.3} s: now running {} ({})", NODE, t, session.controller_name(), session.config.exercise);
+            out.status("reconfigured", t, session, "");
+        }
+        Err(e) => {
+            let msg = format!("new configuration refused: {e}");
+            rosrust::ros_err!("{}: {}; {} keeps running", NODE, msg, session.controller_name());
+            out.status("refused", t, session, &msg);
+        }
+    }
+}
+
+/// The pose of a target message, or why it is refused. A zero quaternion
+/// keeps `R_now`.
+fn target_pose(msg: &PoseStamped, R_now: &Matrix3<f64>) -> Result<(Vector3<f64>, Matrix3<f64>), String> {
+    let frame = msg.header.frame_id.trim_start_matches('/');
+    if !(frame.is_empty() || frame == MARKER_FRAME) {
+        return Err(format!("target in frame `{frame}`: give it in `world`"));
+    }
+    let p = Vector3::new(msg.pose.position.x, msg.pose.position.y, msg.pose.position.z);
+    let o = &msg.pose.orientation;
+    let q = Quaternion::new(o.w, o.x, o.y, o.z);
+    if p.iter().any(|x| !x.is_finite()) || q.coords.iter().any(|x| !x.is_finite()) {
+        return Err("target pose is not finite".into());
+    }
+    let R = if q.norm() < 1e-9 { *R_now } else { UnitQuaternion::from_quaternion(q).to_rotation_matrix().into_inner() };
+    Ok((p, R))
+}
+
+fn handle_target(msg: &PoseStamped, session: &mut ControlSession, t: f64, duration: f64) {
+    let R_now = session.reference(t).orientation.R;
+    match target_pose(msg, &R_now).and_then(|(p, R)| session.set_target(t, p, R, duration).map(|_| p).map_err(|e| e.to_string())) {
+        Ok(p) => {
+            rosrust::ros_info!("{}: t = {:.3} s: moving to {:?} over {} s", NODE, t, p.as_slice(), duration);
+        }
+        Err(e) => {
+            rosrust::ros_warn!("{}: ~target refused: {}", NODE, e);
+        }
+    }
+}
+
+/// Answers `/joint_states` with `/command`.
+fn standalone(model: Model) -> Result<(), String> {
+    let (mut reconf, config) = Reconfigurer::start(&model, 0.1)?;
+    let period = option_f64(&reconf.params, "poll_period", 0.1, NODE);
+    reconf.every = Every::hz(1.0 / period.max(1e-3));
+    let mut out = Outputs::new(&reconf.params)?;
+    let session = ControlSession::new(model, config).map_err(|e| e.to_string())?;
+    let mut ep = ControlEndpoint::new(session).map_err(|e| e.to_string())?;
+    let names = ep.session.model.joint_names().to_vec();
+    rosrust::ros_info!("{}: running {} (exercise {})", NODE, ep.session.controller_name(), ep.session.config.exercise);
+    out.status("started", 0.0, &ep.session, "");
+
+    let (tx, rx) = mpsc::channel::<Input>();
+    let tx2 = tx.clone();
+    let _states = rosrust::subscribe("/joint_states", 1000, move |m: JointState| {
+        let _ = tx.send(Input::State(m));
     })
     .map_err(|e| format!("cannot subscribe to /joint_states: {e}"))?;
-    rosrust::spin();
+    let _targets = rosrust::subscribe("~target", 10, move |m: PoseStamped| {
+        let _ = tx2.send(Input::Target(m));
+    })
+    .map_err(|e| format!("cannot subscribe to ~target: {e}"))?;
+
+    while rosrust::is_ok() {
+        match rx.recv_timeout(Duration::from_millis(20)) {
+            Ok(Input::State(msg)) => {
+                let stamp = msg.header.stamp;
+                match ep.on_state(nanos(&stamp), &msg.name, &msg.position, &msg.velocity) {
+                    Ok(tick) => {
+                        let cmd = joint_state(&names, stamp, ep.q(), ep.v(), ep.torque());
+                        if let Err(e) = out.command.send(Exact(cmd)) {
+                            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /command: {}", NODE, e);
+                        }
+                        if tick == Tick::New {
+                            out.after_tick(&ep.session, stamp);
+                        }
+                    }
+                    Err(e) => {
+                        rosrust::ros_warn_throttle!(1.0, "{}: /joint_states at t = {:.6} s refused, no command sent: {}", NODE, stamp.seconds(), e);
+                    }
+                }
+            }
+            Ok(Input::Target(msg)) => {
+                let (t, d) = (ep.time(), reconf.target_duration());
+                handle_target(&msg, &mut ep.session, t, d);
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        if let Some(config) = reconf.poll(&out, ep.time(), &ep.session) {
+            let r = ep.reconfigure(config);
+            report_switch(r, &out, ep.time(), &ep.session);
+        }
+    }
     Ok(())
 }
 
+/// Simulates the arm in-process and controls it.
+fn in_process(model: Model) -> Result<(), String> {
+    let (mut reconf, config) = Reconfigurer::start(&model, 0.1)?;
+    let params = reconf.params.clone();
+    let period = option_f64(&params, "poll_period", 0.1, NODE);
+    reconf.every = Every::hz(1.0 / period.max(1e-3));
+    let realtime = match option_str(&params, "mode", "lockstep").as_str() {
+        "realtime" => true,
+        "lockstep" => false,
+        other => {
+            rosrust::ros_err!("{}: ~mode `{}` is not lockstep or realtime; using lockstep", NODE, other);
+            false
+        }
+    };
+    let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", 0.0, NODE).max(0.0) };
+    let steps = option_count(&params, "steps", NODE);
+    let mut out = Outputs::new(&params)?;
+    let mut exp = Experiment::new(model, config).map_err(|e| e.to_string())?;
+    let clock = StepClock::new(exp.sim.config.dt).map_err(|e| e.to_string())?;
+    let names = exp.model().joint_names().to_vec();
+    rosrust::ros_info!(
+        "{}: simulating in-process ({}), running {} (exercise {})",
+        NODE,
+        if realtime { "realtime" } else { "as fast as it goes" },
+        exp.session.controller_name(),
+        exp.session.config.exercise
+    );
+    out.status("started", 0.0, &exp.session, "");
+
+    let joint_states = rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
+    let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
+    let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
+    let (_wrench_sub, force) = subscribe_wrench(NODE)?;
+    let (tx, rx) = mpsc::channel::<PoseStamped>();
+    let _targets = rosrust::subscribe("~target", 10, move |m: PoseStamped| {
+        let _ = tx.send(m);
+    })
+    .map_err(|e| format!("cannot subscribe to ~target: {e}"))?;
+
+    let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
+    if joint_states.subscriber_count() < min_subscribers {
+        rosrust::ros_info!("{}: waiting for {} /joint_states subscriber(s)", NODE, min_subscribers);
+        while rosrust::is_ok() && joint_states.subscriber_count() < min_subscribers {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+    let started = Instant::now();
+    let mut k: u64 = 0;
+    while rosrust::is_ok() {
+        let stamp = time_from_nanos(clock.stamp_nanos(k));
+        let msg = joint_state(&names, stamp, exp.state.q.as_slice(), exp.state.v.as_slice(), exp.sim.applied_torque().as_slice());
+        let _ = joint_states.send(Exact(msg));
+        let _ = clock_pub.send(Clock { clock: stamp });
+        let f = exp.sim.external_force(exp.state.t);
+        {
+            let (sim, model, q) = (&mut exp.sim, &exp.session.model, exp.state.q.as_slice());
+            arrow.update(stamp, &f, || sim.frame_position(model, q).ok());
+        }
+        if steps.is_some_and(|n| k >= n) {
+            break;
+        }
+        let t = exp.state.t;
+        while let Ok(m) = rx.try_recv() {
+            let d = reconf.target_duration();
+            handle_target(&m, &mut exp.session, t, d);
+        }
+        if let Some(f) = take_force(&force) {
+            match exp.sim.set_constant_force(f) {
+                Ok(()) => {
+                    rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, t);
+                }
+                Err(e) => {
+                    rosrust::ros_warn!("{}: /wrench refused: {}", NODE, e);
+                }
+            }
+        }
+        if let Some(config) = reconf.poll(&out, t, &exp.session) {
+            let r = exp.reconfigure(config);
+            report_switch(r, &out, t, &exp.session);
+        }
+        exp.advance().map_err(|e| format!("step {k} (t = {t:.3} s): {e}"))?;
+        out.after_tick(&exp.session, stamp);
+        k += 1;
+        if rtf > 0.0 {
+            sleep_until(started + Duration::from_secs_f64(exp.state.t / rtf));
+        }
+    }
+    if steps.is_some() {
+        rosrust::ros_info!("{}: done after {} steps in {:.3} s", NODE, k, started.elapsed().as_secs_f64());
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    Ok(())
+}
+
+fn run() -> Result<(), String> {
+    let params = private_params()?;
+    let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
+    let model = load_model(urdf_file.as_deref(), NODE)?;
+    let simulate = option_bool(&params, "simulate", false, NODE) || option_str(&params, "sim", "standalone") == "in_process";
+    if simulate {
+        in_process(model)
+    } else {
+        standalone(model)
+    }
+}
+
 fn main() -> ExitCode {
-    if let Err(e) = rosrust::try_init("controller_node") {
-        eprintln!("controller_node: cannot start the ROS node: {e}");
+    if let Err(e) = rosrust::try_init(NODE) {
+        eprintln!("{NODE}: cannot start the ROS node: {e}");
         return ExitCode::FAILURE;
     }
     let result = run();
     if let Err(e) = &result {
-        rosrust::ros_err!("controller_node: {}", e);
+        rosrust::ros_err!("{}: {}", NODE, e);
     }
     rosrust::shutdown();
     match result {

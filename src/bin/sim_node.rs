@@ -1,99 +1,432 @@
-//! `sim_node` — first version: a stand-in for the UR5 simulator.
+//! `sim_node` — the simulated UR5, as locosim's Gazebo side with
+//! ros_impedance_controller.
 //!
-//! Publishes the arm at rest on `/joint_states` (sensor_msgs/JointState: the
-//! six UR5 joint names, zero position, velocity and effort) and the simulated
-//! time on `/clock`, at `~rate` Hz of wall-clock time. It proves the ROS
-//! plumbing (messages, launch files, rostest) before the real simulator is
-//! wired in.
+//! Simulates the arm with the library's `Simulator` (the offline runner's
+//! step code) and talks the locosim interface:
 //!
-//! Private parameters: `~rate` (Hz, default 100), and `~exercise`,
-//! `~controller`, `~mode`, which this version only reports.
+//! * publishes `/joint_states` (sensor_msgs/JointState) every step: the
+//!   model's joint names in order, q, q̇, effort = the torque applied in the
+//!   step that led to this state (zeros at the start); header.stamp = the
+//!   simulated time (step k · dt in whole nanoseconds, see
+//!   `interface::StepClock`), frame_id "";
+//! * publishes `/clock` (rosgraph_msgs/Clock) with the same time, so nodes
+//!   with `use_sim_time` follow the simulation;
+//! * takes `/command` (sensor_msgs/JointState, matched by name: position =
+//!   q_des, velocity = q̇_des, effort = τ_ffwd, empty fields are zeros) and
+//!   applies τ = τ_ffwd + Kp(q_des − q) + Kd(q̇_des − q̇);
+//! * takes `/wrench` (geometry_msgs/WrenchStamped, force part, frame "" or
+//!   `world`): from its arrival that force acts on the end effector,
+//!   replacing the force of the parameters;
+//! * draws the external force on `/arrow` (visualization_msgs/MarkerArray,
+//!   frame `world`) at `~display_rate`, and clears it when the force ends.
+//!
+//! Modes (`~mode`):
+//!
+//! * `lockstep` (default): publish state k, wait for the `/command` whose
+//!   header.stamp equals state k's, then step. A run is deterministic and
+//!   equals the offline runner's step for step. Starts when `/joint_states`
+//!   has `~min_subscribers` subscribers and `/command` a publisher; a state
+//!   not answered within `~resend_timeout` s is sent again (the controller
+//!   answers a repeat without ticking again). `~real_time_factor` > 0 keeps
+//!   the simulation from running faster than that multiple of the wall
+//!   clock (0: as fast as the loop goes).
+//! * `realtime`: a fixed wall-clock loop at 1/dt (1 kHz), the last command
+//!   held. Watchdog: when no command arrived for `~watchdog_timeout` s (0.1)
+//!   — and before the first one — the arm is held with τ = g(q) − d·q̇
+//!   (`~watchdog_damping` d, 5 N·m·s/rad): gravity compensation and joint
+//!   damping, so it comes to rest where it is instead of falling or
+//!   following a stale torque.
+//!
+//! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
+//! and exits cleanly; without them the simulation runs until shutdown.
+//!
+//! The arm (private parameters, defaults from `~exercise`'s preset if
+//! given): `~q0` (default the lab's 0,-1,1,0.5,0,0.5), `~dt`,
+//! `~ext_force` [3], `~ext_force_start`, `~torque_limits`, `~frame`,
+//! `~kp`, `~kd` (impedance gains: one value or one per joint; zero by
+//! default, i.e. pure torque). The robot: `~urdf_file`, else
+//! `/robot_description`. A bad parameter is refused with an error naming
+//! it and its default used.
 
+mod ros_common;
+
+use std::collections::BTreeMap;
 use std::process::ExitCode;
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use ros_common::*;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
+use task_space_control::interface::{JointCommand, StepClock};
+use task_space_control::sim::{JointImpedance, SimSetup, SimState, Simulator, Watchdog, SIM_SETTINGS};
+use task_space_control::Model;
 
-const JOINT_NAMES: [&str; 6] = [
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
+const NODE: &str = "sim_node";
+
+/// Options of the node itself (the rest are the arm's settings).
+const NODE_OPTIONS: &[&str] = &[
+    "mode",
+    "steps",
+    "duration",
+    "display_rate",
+    "min_subscribers",
+    "resend_timeout",
+    "watchdog_timeout",
+    "watchdog_damping",
+    "real_time_factor",
+    "urdf_file",
 ];
 
-fn param_f64(name: &str, default: f64) -> f64 {
-    rosrust::param(name)
-        .and_then(|p| p.get::<f64>().ok())
-        .unwrap_or(default)
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mode {
+    Lockstep,
+    Realtime,
 }
 
-fn param_string(name: &str, default: &str) -> String {
-    rosrust::param(name)
-        .and_then(|p| p.get::<String>().ok())
-        .unwrap_or_else(|| default.to_owned())
+struct Options {
+    mode: Mode,
+    steps: Option<u64>,
+    display_rate: f64,
+    min_subscribers: usize,
+    resend_timeout: Duration,
+    watchdog_timeout: f64,
+    watchdog_damping: f64,
+    real_time_factor: f64,
 }
 
-fn run() -> Result<(), String> {
-    let rate = param_f64("~rate", 100.0);
-    if !(rate.is_finite() && rate > 0.0) {
-        return Err(format!("~rate must be a positive number of Hz, got {rate}"));
+fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> Options {
+    let mode = match option_str(params, "mode", "lockstep").as_str() {
+        "lockstep" => Mode::Lockstep,
+        "realtime" => Mode::Realtime,
+        other => {
+            rosrust::ros_err!("{}: ~mode `{}` is not lockstep or realtime; using lockstep", NODE, other);
+            Mode::Lockstep
+        }
+    };
+    let mut steps = option_count(params, "steps", NODE);
+    if steps.is_none() {
+        let d = option_f64(params, "duration", 0.0, NODE);
+        if d > 0.0 {
+            steps = Some((d / dt).round() as u64);
+        }
     }
-    let period = Duration::from_secs_f64(1.0 / rate);
-    rosrust::ros_info!(
-        "sim_node: exercise={} controller={} mode={} rate={} Hz",
-        param_string("~exercise", ""),
-        param_string("~controller", ""),
-        param_string("~mode", "lockstep"),
-        rate
-    );
+    let positive = |name: &str, default: f64| {
+        let x = option_f64(params, name, default, NODE);
+        if x > 0.0 {
+            x
+        } else {
+            rosrust::ros_err!("{}: ~{} = {} must be > 0; using {}", NODE, name, x, default);
+            default
+        }
+    };
+    let rtf = option_f64(params, "real_time_factor", 0.0, NODE);
+    Options {
+        mode,
+        steps,
+        display_rate: positive("display_rate", 30.0),
+        min_subscribers: option_f64(params, "min_subscribers", 1.0, NODE).max(0.0) as usize,
+        resend_timeout: Duration::from_secs_f64(positive("resend_timeout", 0.25)),
+        watchdog_timeout: positive("watchdog_timeout", 0.1),
+        watchdog_damping: option_f64(params, "watchdog_damping", 5.0, NODE).max(0.0),
+        real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
+    }
+}
 
-    let joint_states = rosrust::publish::<JointState>("/joint_states", 10)
-        .map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
-    let clock = rosrust::publish::<Clock>("/clock", 10)
-        .map_err(|e| format!("cannot advertise /clock: {e}"))?;
+/// Everything the loops share.
+struct Sim {
+    model: Model,
+    names: Vec<String>,
+    sim: Simulator,
+    state: SimState,
+    impedance: JointImpedance,
+    clock: StepClock,
+    command: JointCommand,
+    tau: Vec<f64>,
+    step: u64,
+    joint_states: rosrust::Publisher<Exact<JointState>>,
+    clock_pub: rosrust::Publisher<Clock>,
+    arrow: ArrowDisplay,
+    force: PendingForce,
+}
 
-    let n = JOINT_NAMES.len();
-    let start = Instant::now();
-    let mut step: u64 = 0;
+impl Sim {
+    fn stamp(&self) -> rosrust::Time {
+        time_from_nanos(self.clock.stamp_nanos(self.step))
+    }
+
+    /// Publishes the current state (and the clock and arrow).
+    fn publish(&mut self) {
+        let stamp = self.stamp();
+        let msg = joint_state(&self.names, stamp, self.state.q.as_slice(), self.state.v.as_slice(), self.sim.applied_torque().as_slice());
+        if let Err(e) = self.joint_states.send(Exact(msg)) {
+            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /joint_states: {}", NODE, e);
+        }
+        if let Err(e) = self.clock_pub.send(Clock { clock: stamp }) {
+            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /clock: {}", NODE, e);
+        }
+        let force = self.sim.external_force(self.state.t);
+        let (sim, model, q) = (&mut self.sim, &self.model, self.state.q.as_slice());
+        self.arrow.update(stamp, &force, || sim.frame_position(model, q).ok());
+    }
+
+    /// A force from `/wrench`, if one arrived.
+    fn take_wrench(&mut self) {
+        if let Some(f) = take_force(&self.force) {
+            match self.sim.set_constant_force(f) {
+                Ok(()) => {
+                    rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
+                }
+                Err(e) => {
+                    rosrust::ros_warn!("{}: /wrench refused: {}", NODE, e);
+                }
+            }
+        }
+    }
+
+    /// One step under `self.tau`.
+    fn advance(&mut self) -> Result<(), String> {
+        self.sim
+            .step(&self.model, &mut self.state, &self.tau)
+            .map_err(|e| format!("step {} (t = {:.3} s): {e}", self.step, self.state.t))?;
+        self.step += 1;
+        Ok(())
+    }
+
+    /// Takes a `/command`; false (with a throttled warning) if refused.
+    fn take_command(&mut self, msg: &JointState) -> bool {
+        match self.command.update(&self.names, &msg.name, &msg.position, &msg.velocity, &msg.effort) {
+            Ok(()) => true,
+            Err(e) => {
+                rosrust::ros_warn_throttle!(1.0, "{}: /command refused: {}", NODE, e);
+                false
+            }
+        }
+    }
+
+    fn commanded_torque(&mut self) {
+        self.command.torque(&self.impedance, self.state.q.as_slice(), self.state.v.as_slice(), &mut self.tau);
+    }
+}
+
+/// Lockstep: state k out, the command answering it in, one step.
+fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>, command_sub: &rosrust::Subscriber) -> Result<(), String> {
+    let mut said = false;
+    while rosrust::is_ok() && (s.joint_states.subscriber_count() < opts.min_subscribers || command_sub.publisher_count() < 1) {
+        if !said {
+            rosrust::ros_info!(
+                "{}: lockstep: waiting for {} /joint_states subscriber(s) and a /command publisher",
+                NODE,
+                opts.min_subscribers
+            );
+            said = true;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    rosrust::ros_info!("{}: lockstep run started", NODE);
+    let started = Instant::now();
+    let mut last_report = Instant::now();
     while rosrust::is_ok() {
-        // Simulated time: step · period, starting at zero.
-        let t = rosrust::Time::from_nanos((step as f64 * period.as_secs_f64() * 1e9) as i64);
-        clock
-            .send(Clock { clock: t })
-            .map_err(|e| format!("cannot publish /clock: {e}"))?;
+        s.take_wrench();
+        s.publish();
+        if opts.steps.is_some_and(|n| s.step >= n) {
+            break;
+        }
+        let stamp = s.clock.stamp_nanos(s.step);
+        let mut sent = Instant::now();
+        let answered = loop {
+            if !rosrust::is_ok() {
+                break false;
+            }
+            match commands.recv_timeout(Duration::from_millis(20)) {
+                Ok(msg) => {
+                    // Answers to an earlier state (a resend) are stale.
+                    if nanos(&msg.header.stamp) == stamp && s.take_command(&msg) {
+                        break true;
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if sent.elapsed() >= opts.resend_timeout {
+                        rosrust::ros_warn_throttle!(
+                            2.0,
+                            "{}: no /command answering t = {:.3} s yet; sending the state again",
+                            NODE,
+                            s.state.t
+                        );
+                        let stamp = s.stamp();
+                        let msg = joint_state(&s.names, stamp, s.state.q.as_slice(), s.state.v.as_slice(), s.sim.applied_torque().as_slice());
+                        let _ = s.joint_states.send(Exact(msg));
+                        sent = Instant::now();
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => break false,
+            }
+        };
+        if !answered {
+            break;
+        }
+        s.commanded_torque();
+        s.advance()?;
+        if opts.real_time_factor > 0.0 {
+            sleep_until(started + Duration::from_secs_f64(s.state.t / opts.real_time_factor));
+        }
+        if last_report.elapsed() >= Duration::from_secs(5) {
+            let rate = s.step as f64 / started.elapsed().as_secs_f64();
+            rosrust::ros_info!("{}: t = {:.3} s, {:.0} steps/s", NODE, s.state.t, rate);
+            last_report = Instant::now();
+        }
+    }
+    let wall = started.elapsed().as_secs_f64();
+    rosrust::ros_info!("{}: lockstep: {} steps in {:.3} s of wall clock ({:.0} steps/s)", NODE, s.step, wall, s.step as f64 / wall.max(1e-9));
+    Ok(())
+}
 
-        let mut msg = JointState::default();
-        msg.header.stamp = t;
-        msg.name = JOINT_NAMES.iter().map(|s| s.to_string()).collect();
-        msg.position = vec![0.0; n];
-        msg.velocity = vec![0.0; n];
-        msg.effort = vec![0.0; n];
-        joint_states
-            .send(msg)
-            .map_err(|e| format!("cannot publish /joint_states: {e}"))?;
-
-        // Wall-clock pacing against a fixed schedule, so rounding in the
-        // sleeps does not accumulate.
-        step += 1;
-        let deadline = start + period.mul_f64(step as f64);
-        if let Some(wait) = deadline.checked_duration_since(Instant::now()) {
-            std::thread::sleep(wait);
+/// Realtime: steps on the wall clock, the latest command held, the
+/// watchdog holding the arm when commands stop.
+fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>) -> Result<(), String> {
+    let period = Duration::from_secs_f64(s.sim.config.dt);
+    let origin = Instant::now();
+    let mut start = origin;
+    let mut base_step = 0u64;
+    let mut watchdog = Watchdog::new(opts.watchdog_timeout);
+    let mut holding = true;
+    rosrust::ros_info!("{}: realtime run at {:.0} Hz", NODE, 1.0 / s.sim.config.dt);
+    s.publish();
+    while rosrust::is_ok() && !opts.steps.is_some_and(|n| s.step >= n) {
+        while let Ok(msg) = commands.try_recv() {
+            if s.take_command(&msg) {
+                watchdog.feed(origin.elapsed().as_secs_f64());
+            }
+        }
+        s.take_wrench();
+        if watchdog.is_fresh(origin.elapsed().as_secs_f64()) {
+            if holding {
+                rosrust::ros_info!("{}: commands coming in at t = {:.3} s", NODE, s.state.t);
+                holding = false;
+            }
+            s.commanded_torque();
+        } else {
+            if !holding {
+                rosrust::ros_warn!(
+                    "{}: no /command for {} s at t = {:.3} s: holding the arm (gravity compensation + damping)",
+                    NODE,
+                    opts.watchdog_timeout,
+                    s.state.t
+                );
+                holding = true;
+            }
+            let (sim, model, state, tau) = (&mut s.sim, &s.model, &s.state, &mut s.tau);
+            sim.hold_torque(model, state, opts.watchdog_damping, tau).map_err(|e| format!("hold torque: {e}"))?;
+        }
+        s.advance()?;
+        s.publish();
+        let deadline = start + period.mul_f64((s.step - base_step) as f64);
+        let now = Instant::now();
+        if now > deadline + period * 50 {
+            rosrust::ros_warn_throttle!(5.0, "{}: {:.0} ms behind the wall clock; catching up from now", NODE, (now - deadline).as_secs_f64() * 1e3);
+            start = now;
+            base_step = s.step;
+        } else {
+            sleep_until(deadline);
         }
     }
     Ok(())
 }
 
+fn run() -> Result<(), String> {
+    let params = private_params()?;
+    for (name, value) in &params {
+        if !SIM_SETTINGS.contains(&name.as_str()) && !NODE_OPTIONS.contains(&name.as_str()) {
+            rosrust::ros_warn!("{}: unknown parameter ~{} ({:?}) ignored", NODE, name, value);
+        }
+    }
+    let mut settings: Vec<(&str, &str)> = Vec::new();
+    for (name, value) in &params {
+        if !SIM_SETTINGS.contains(&name.as_str()) {
+            continue;
+        }
+        match value {
+            Ok(v) => settings.push((name.as_str(), v.as_str())),
+            Err(e) => {
+                rosrust::ros_err!("{}: ~{} refused: {}", NODE, name, e);
+            }
+        }
+    }
+    let (mut setup, refused) = SimSetup::from_settings(settings.iter().copied());
+    for e in refused {
+        rosrust::ros_err!("{}: parameter refused, default kept: {}", NODE, e);
+    }
+    let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
+    let model = load_model(urdf_file.as_deref(), NODE)?;
+    for e in setup.fit(&model) {
+        rosrust::ros_err!("{}: {}", NODE, e);
+    }
+    let opts = read_options(&params, setup.sim.dt);
+    let frame = model.frame_id(&setup.frame).map_err(|e| e.to_string())?;
+    let sim = Simulator::new(&model, frame, setup.sim.clone()).map_err(|e| e.to_string())?;
+    let impedance = setup.impedance(model.nv).map_err(|e| e.to_string())?;
+    let clock = StepClock::new(setup.sim.dt).map_err(|e| e.to_string())?;
+    rosrust::ros_info!(
+        "{}: {:?}, exercise {}, q0 {:?}, dt {} s, force {:?} N for t > {} s, kp {:?}, kd {:?}{}",
+        NODE,
+        opts.mode,
+        setup.exercise.as_deref().unwrap_or("(none)"),
+        setup.q0,
+        setup.sim.dt,
+        setup.sim.ext_force,
+        setup.sim.ext_force_start,
+        impedance.kp.as_slice(),
+        impedance.kd.as_slice(),
+        opts.steps.map(|n| format!(", {n} steps")).unwrap_or_default()
+    );
+
+    let joint_states = rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
+    let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
+    let arrow = ArrowDisplay::new(opts.display_rate)?;
+    let (tx, commands) = mpsc::channel::<JointState>();
+    let command_sub = rosrust::subscribe("/command", 100, move |msg: JointState| {
+        let _ = tx.send(msg);
+    })
+    .map_err(|e| format!("cannot subscribe to /command: {e}"))?;
+    let (_wrench_sub, force) = subscribe_wrench(NODE)?;
+
+    let n = model.nv;
+    let names = model.joint_names().to_vec();
+    let mut s = Sim {
+        state: SimState::at_rest(&setup.q0),
+        model,
+        names,
+        sim,
+        impedance,
+        clock,
+        command: JointCommand::zeros(n),
+        tau: vec![0.0; n],
+        step: 0,
+        joint_states,
+        clock_pub,
+        arrow,
+        force,
+    };
+    let result = match opts.mode {
+        Mode::Lockstep => lockstep(&mut s, &opts, &commands, &command_sub),
+        Mode::Realtime => realtime(&mut s, &opts, &commands),
+    };
+    if opts.steps.is_some() && result.is_ok() {
+        rosrust::ros_info!("{}: done after {} steps (t = {:.3} s)", NODE, s.step, s.state.t);
+        // Let the last messages leave before the publishers go.
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    result
+}
+
 fn main() -> ExitCode {
-    if let Err(e) = rosrust::try_init("sim_node") {
-        eprintln!("sim_node: cannot start the ROS node: {e}");
+    if let Err(e) = rosrust::try_init(NODE) {
+        eprintln!("{NODE}: cannot start the ROS node: {e}");
         return ExitCode::FAILURE;
     }
     let result = run();
     if let Err(e) = &result {
-        rosrust::ros_err!("sim_node: {}", e);
+        rosrust::ros_err!("{}: {}", NODE, e);
     }
     rosrust::shutdown();
     match result {

@@ -40,10 +40,13 @@ impl Controller for CartesianId {
     fn compute(&mut self, _model: &Model, s: &TaskState, r: &TaskReference, tau: &mut [f64]) -> Result<()> {
         let J = &s.J3;
         let fd = r.position.a + self.kx.component_mul(&(r.position.p - s.p)) + self.dx.component_mul(&(r.position.v - s.pd));
-        self.alg.reflected_inertia(J, s, PseudoInverse::Exact)?;
-        self.alg.pinv_transpose(J, PseudoInverse::Exact)?;
+        // Jᵀ# of μ and of the projector: the lab's, or Λ J M⁻¹ (consistent).
+        self.alg.task_inverse(J, s, self.postural.null_space)?;
+        if self.postural.null_space == super::NullSpace::Lab {
+            self.alg.reflected_inertia(J, s, PseudoInverse::Exact)?;
+        }
         let jdqd: Vector3<f64> = s.Jdot_qdot.fixed_rows::<3>(0).into_owned();
-        let mu = &self.alg.jt_pinv * &s.data.nle - self.alg.lambda * jdqd;
+        let mu = self.alg.jt_pinv_mul(&s.data.nle) - self.alg.lambda * jdqd;
         let w = self.alg.lambda * fd + mu;
         self.tau.fill(0.0);
         TaskAlgebra::<3>::add_jt(J, &w, &mut self.tau);

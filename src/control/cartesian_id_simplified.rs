@@ -38,9 +38,9 @@ impl Controller for CartesianIdSimplified {
     fn compute(&mut self, _model: &Model, s: &TaskState, r: &TaskReference, tau: &mut [f64]) -> Result<()> {
         let J = &s.J3;
         let fd = r.position.a + self.kx.component_mul(&(r.position.p - s.p)) + self.dx.component_mul(&(r.position.v - s.pd));
-        self.alg.reflected_inertia(J, s, PseudoInverse::Exact)?;
+        self.alg.task_inverse(J, s, self.postural.null_space)?;
         if self.postural.null_space == super::NullSpace::Lab {
-            self.alg.pinv_transpose(J, PseudoInverse::Exact)?;
+            self.alg.reflected_inertia(J, s, PseudoInverse::Exact)?;
         }
         let w = self.alg.lambda * fd;
         self.tau.copy_from(&s.data.nle);

@@ -63,21 +63,20 @@ impl Controller for CartesianPd {
         let mut f = self.kx.component_mul(&(r.position.p - s.p)) + self.dx.component_mul(&(r.position.v - s.pd));
         let with_posture = self.variant != CartesianPdVariant::Plain;
         if with_posture {
-            self.alg.pinv_transpose(J, PseudoInverse::Exact)?;
+            self.alg.task_inverse(J, s, self.postural.null_space)?;
         }
         if matches!(self.variant, CartesianPdVariant::Gravity | CartesianPdVariant::Feedforward) {
-            f += &self.alg.jt_pinv * &s.data.g;
+            f += self.alg.jt_pinv_mul(&s.data.g);
         }
         if self.variant == CartesianPdVariant::Feedforward {
-            self.alg.reflected_inertia(J, s, PseudoInverse::Exact)?;
+            if self.postural.null_space == super::NullSpace::Lab {
+                self.alg.reflected_inertia(J, s, PseudoInverse::Exact)?;
+            }
             f += self.alg.lambda * r.position.a;
         }
         self.tau.fill(0.0);
         TaskAlgebra::<3>::add_jt(J, &f, &mut self.tau);
         if with_posture {
-            if self.postural.null_space == super::NullSpace::DynamicallyConsistent && self.variant != CartesianPdVariant::Feedforward {
-                self.alg.reflected_inertia(J, s, PseudoInverse::Exact)?;
-            }
             self.postural.add_projected(J, s, &mut self.alg, &mut self.tau);
         }
         super::laws::write_out(&self.tau, tau)

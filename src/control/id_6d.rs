@@ -54,7 +54,7 @@ impl Controller for Id6d {
         let wd = Vector6::new(f.x, f.y, f.z, g.x, g.y, g.z);
         self.alg.reflected_inertia(&s.J, s, PseudoInverse::Damped(self.rho))?;
         self.alg.pinv_transpose(&s.J, self.mode)?;
-        let mu = &self.alg.jt_pinv * &s.data.nle - self.alg.lambda * s.Jdot_qdot;
+        let mu = self.alg.jt_pinv_mul(&s.data.nle) - self.alg.lambda * s.Jdot_qdot;
         let w = self.alg.lambda * wd + mu;
         self.tau.fill(0.0);
         TaskAlgebra::<6>::add_jt(&s.J, &w, &mut self.tau);

@@ -39,28 +39,107 @@ impl<const K: usize> TaskAlgebra<K> {
     /// Λ = (J M⁻¹ Jᵀ)⁻¹ (regularised by `mode`) into `self.lambda`, with
     /// M⁻¹Jᵀ kept in `self.minv_jt`.
     pub fn reflected_inertia(&mut self, J: &TaskJacobian<K>, state: &TaskState, mode: PseudoInverse) -> Result<()> {
+        let n = J.ncols();
         for k in 0..K {
-            let mut col = self.minv_jt.column_mut(k);
-            col.copy_from(&J.row(k).transpose());
-            state.M_chol.solve_in_place(col.as_mut_slice());
+            for i in 0..n {
+                self.minv_jt[(i, k)] = J[(k, i)];
+            }
+            state.M_chol.solve_in_place(self.minv_jt.column_mut(k).as_mut_slice());
         }
-        let a: SMatrix<f64, K, K> = J * &self.minv_jt;
-        let sym = (a + a.transpose()) * 0.5;
-        self.lambda = gram_inverse(&sym, mode)?;
+        // A = J (M⁻¹Jᵀ), element by element (no heap buffer for the product).
+        let mut a = SMatrix::<f64, K, K>::zeros();
+        for r in 0..K {
+            for c in 0..K {
+                let mut acc = 0.0;
+                for i in 0..n {
+                    acc += J[(r, i)] * self.minv_jt[(i, c)];
+                }
+                a[(r, c)] = acc;
+            }
+        }
+        self.lambda = gram_inverse(&a, mode)?;
         Ok(())
     }
 
-    /// Jᵀ# = (J Jᵀ)⁺ J into `self.jt_pinv` (the pseudo-inverse of Jᵀ).
+    /// Jᵀ# = (J Jᵀ)⁺ J into `self.jt_pinv` (the Moore–Penrose or damped
+    /// pseudo-inverse of Jᵀ, by `mode`).
     pub fn pinv_transpose(&mut self, J: &TaskJacobian<K>, mode: PseudoInverse) -> Result<()> {
-        let gram: SMatrix<f64, K, K> = J * J.transpose();
+        let n = J.ncols();
+        let mut gram = SMatrix::<f64, K, K>::zeros();
+        for r in 0..K {
+            for c in r..K {
+                let mut acc = 0.0;
+                for i in 0..n {
+                    acc += J[(r, i)] * J[(c, i)];
+                }
+                gram[(r, c)] = acc;
+                gram[(c, r)] = acc;
+            }
+        }
         let inv = gram_inverse(&gram, mode)?;
-        self.jt_pinv.gemm(1.0, &inv, J, 0.0);
+        for i in 0..n {
+            for r in 0..K {
+                let mut acc = 0.0;
+                for c in 0..K {
+                    acc += inv[(r, c)] * J[(c, i)];
+                }
+                self.jt_pinv[(r, i)] = acc;
+            }
+        }
         Ok(())
+    }
+
+    /// The dynamically consistent inverse of Jᵀ, J̄ᵀ = Λ J M⁻¹, into
+    /// `self.jt_pinv`; needs [`Self::reflected_inertia`] first.
+    pub fn dynamically_consistent_pinv(&mut self) {
+        let n = self.minv_jt.nrows();
+        for i in 0..n {
+            for r in 0..K {
+                let mut acc = 0.0;
+                for c in 0..K {
+                    acc += self.lambda[(r, c)] * self.minv_jt[(i, c)];
+                }
+                self.jt_pinv[(r, i)] = acc;
+            }
+        }
+    }
+
+    /// The inverse of Jᵀ that the postural projector N = I − Jᵀ Jᵀ# (and
+    /// the task-space bias terms) use: the lab's Moore–Penrose one, or the
+    /// dynamically consistent Λ J M⁻¹ (which also computes Λ).
+    pub fn task_inverse(&mut self, J: &TaskJacobian<K>, state: &TaskState, null_space: NullSpace) -> Result<()> {
+        match null_space {
+            NullSpace::Lab => self.pinv_transpose(J, PseudoInverse::Exact),
+            NullSpace::DynamicallyConsistent => {
+                self.reflected_inertia(J, state, PseudoInverse::Exact)?;
+                self.dynamically_consistent_pinv();
+                Ok(())
+            }
+        }
     }
 
     /// `tau += Jᵀ w`.
     pub fn add_jt(J: &TaskJacobian<K>, w: &SVector<f64, K>, tau: &mut DVector<f64>) {
-        tau.gemv_tr(1.0, J, w, 1.0);
+        for i in 0..tau.len() {
+            let mut acc = 0.0;
+            for r in 0..K {
+                acc += J[(r, i)] * w[r];
+            }
+            tau[i] += acc;
+        }
+    }
+
+    /// `Jᵀ# x` for an n-vector x.
+    pub fn jt_pinv_mul(&self, x: &DVector<f64>) -> SVector<f64, K> {
+        let mut out = SVector::<f64, K>::zeros();
+        for r in 0..K {
+            let mut acc = 0.0;
+            for i in 0..x.len() {
+                acc += self.jt_pinv[(r, i)] * x[i];
+            }
+            out[r] = acc;
+        }
+        out
     }
 }
 
@@ -85,19 +164,15 @@ impl Postural {
         }
     }
 
-    /// `tau += N τ₀` for the K-dimensional task with Jacobian J. With the
-    /// lab's projector `alg.jt_pinv` must hold Jᵀ#; with the dynamically
-    /// consistent one `alg.lambda` and `alg.minv_jt` must hold Λ and M⁻¹Jᵀ.
+    /// `tau += N τ₀ = τ₀ − Jᵀ(Jᵀ# τ₀)` for the K-dimensional task with
+    /// Jacobian J, where `alg.jt_pinv` holds the Jᵀ# chosen by
+    /// [`TaskAlgebra::task_inverse`] (so N is the lab's projector or the
+    /// dynamically consistent one).
     pub fn add_projected<const K: usize>(&self, J: &TaskJacobian<K>, state: &TaskState, alg: &mut TaskAlgebra<K>, tau: &mut DVector<f64>) {
         self.torque(state, &mut alg.tmp);
         *tau += &alg.tmp;
-        let w: SVector<f64, K> = match self.null_space {
-            // N τ₀ = τ₀ − Jᵀ (Jᵀ# τ₀)
-            NullSpace::Lab => &alg.jt_pinv * &alg.tmp,
-            // N τ₀ = τ₀ − Jᵀ Λ J M⁻¹ τ₀ = τ₀ − Jᵀ Λ (M⁻¹Jᵀ)ᵀ τ₀
-            NullSpace::DynamicallyConsistent => alg.lambda * alg.minv_jt.tr_mul(&alg.tmp),
-        };
-        tau.gemv_tr(-1.0, J, &w, 1.0);
+        let w = -alg.jt_pinv_mul(&alg.tmp);
+        TaskAlgebra::<K>::add_jt(J, &w, tau);
     }
 }
 

@@ -34,11 +34,16 @@ fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
 }
 
-/// Writes log, plots and metrics for one run into `dir`.
-pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: bool, dir: &Path) -> Result<Report> {
+/// Writes log, plots and metrics for one run into `dir`. `stopped` is why
+/// the runner stopped the run early (it then counts as diverged).
+pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: bool, stopped: Option<&str>, dir: &Path) -> Result<Report> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
     log.save_csv(&dir.join("log.csv"))?;
-    let metrics = compute_default(log)?;
+    let mut metrics = compute_default(log)?;
+    if let Some(why) = stopped {
+        metrics.diverged = true;
+        metrics.divergence_reason = Some(format!("run stopped at {why}"));
+    }
     metrics.save_json(&dir.join("metrics.json"))?;
     let t = col(log, "t")?;
     let n = log.header().iter().filter(|h| h.starts_with("tau")).count();

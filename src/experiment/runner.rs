@@ -87,6 +87,29 @@ impl Experiment {
         Ok(())
     }
 
+    /// One control tick and one simulation step without logging (the
+    /// controller node's in-process simulation): the same arithmetic as
+    /// [`Experiment::step`]. Allocation-free.
+    pub fn advance(&mut self) -> Result<()> {
+        let t = self.state.t;
+        self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice())?;
+        self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice())?;
+        Ok(())
+    }
+
+    /// Switches the configuration between two steps
+    /// ([`ControlSession::reconfigure`]: bumpless, refused as a whole on
+    /// error). The simulator takes the new simulator settings only if they
+    /// changed, so a force set live survives a gain change.
+    pub fn reconfigure(&mut self, config: ExperimentConfig) -> Result<()> {
+        let old = self.session.config.sim.clone();
+        self.session.reconfigure(config)?;
+        if self.session.config.sim != old {
+            self.sim.config = self.session.config.sim.clone();
+        }
+        Ok(())
+    }
+
     fn fill_row(&mut self) {
         let s = &self.session.task;
         let Some(r) = self.session.last_reference() else { return };
@@ -160,4 +183,37 @@ pub fn run_preset(name: &str, sets: &[String], model: Model) -> Result<(Experime
 /// one anyway.
 pub fn hold(R: nalgebra::Matrix3<f64>) -> AngularSample {
     AngularSample::at_rest(R, rot2eul(&R))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn advancing_without_a_log_follows_the_logged_run_exactly() {
+        let model = crate::cli::load_model(None).unwrap();
+        let cfg = ExperimentConfig::preset("2.3").unwrap();
+        let mut a = Experiment::new(model.clone(), cfg.clone()).unwrap();
+        let mut b = Experiment::new(model, cfg.clone()).unwrap();
+        let mut log = a.new_log().unwrap();
+        for _ in 0..1200 {
+            a.step(&mut log).unwrap();
+            b.advance().unwrap();
+        }
+        assert_eq!(a.state, b.state);
+        // A gain change keeps a force set live; a force change replaces it.
+        b.sim.set_constant_force([0.0, 0.0, -50.0]).unwrap();
+        let mut c = cfg.clone();
+        c.set_value("kx", "2000").unwrap();
+        b.reconfigure(c.clone()).unwrap();
+        assert_eq!(b.sim.config.ext_force, [0.0, 0.0, -50.0]);
+        c.set_value("ext_force", "1,2,3").unwrap();
+        b.reconfigure(c).unwrap();
+        assert_eq!(b.sim.config.ext_force, [1.0, 2.0, 3.0]);
+        let mut bad = cfg;
+        bad.set_value("controller", "cartesian_pd").unwrap();
+        bad.set_value("kq", "1,2").unwrap();
+        assert!(b.reconfigure(bad).is_err());
+        assert_eq!(b.session.controller_name(), "cartesian_id_simplified");
+    }
 }

@@ -1,7 +1,7 @@
 use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Vector6};
 
 use super::Model;
-use crate::spatial::{Force, Inertia, Motion, Se3};
+use crate::spatial::{Force, Motion, OriginInertia, Se3};
 
 /// Every buffer and result of the algorithms, sized once for a [`Model`].
 /// No algorithm allocates: they read and write these fields.
@@ -26,8 +26,15 @@ pub struct Data {
     pub f: Vec<Force>,
     /// Second force buffer (the gravity pass of `compute_all_terms`).
     pub f_g: Vec<Force>,
-    /// Composite rigid-body inertia of each subtree, in its joint frame.
-    pub Ycrb: Vec<Inertia>,
+    /// Composite rigid-body inertia of each subtree, in its joint frame
+    /// (about the joint origin).
+    pub Ycrb: Vec<OriginInertia>,
+    /// Sine and cosine of each revolute joint's angle (the part of `liMi`
+    /// that depends on q); (0, 1) for prismatic joints.
+    pub jsc: Vec<(f64, f64)>,
+    /// Motion subspace S of each joint in the world frame (at the world
+    /// origin): the columns of `J`.
+    pub oS: Vec<Motion>,
     /// Joint torques (RNEA).
     pub tau: DVector<f64>,
     /// Nonlinear effects h = C(q, v)v + g(q).
@@ -41,7 +48,13 @@ pub struct Data {
     /// Joint Jacobian in the world frame (Pinocchio's WORLD convention: the
     /// linear rows are the velocity of the point at the world origin).
     pub J: Matrix6xX<f64>,
-    /// ABA: articulated inertia of each body, in its joint frame.
+    /// Spatial velocity of each body in the world frame, at the world origin
+    /// (ABA).
+    pub ov: Vec<Motion>,
+    /// Spatial acceleration of each body with gravity, in the world frame at
+    /// the world origin (ABA).
+    pub oa_gf: Vec<Motion>,
+    /// ABA: articulated inertia of each body, in the world frame.
     pub Yaba: Vec<Matrix6<f64>>,
     /// ABA: bias force of each body.
     pub pA: Vec<Vector6<f64>>,
@@ -67,13 +80,17 @@ impl Data {
             a_gf: vec![Motion::zero(); nj],
             f: vec![Force::zero(); nj],
             f_g: vec![Force::zero(); nj],
-            Ycrb: vec![Inertia::zero(); nj],
+            Ycrb: vec![OriginInertia::zero(); nj],
+            jsc: vec![(0.0, 1.0); nj],
+            oS: vec![Motion::zero(); nj],
             tau: DVector::zeros(nv),
             nle: DVector::zeros(nv),
             g: DVector::zeros(nv),
             ddq: DVector::zeros(nv),
             M: DMatrix::zeros(nv, nv),
             J: Matrix6xX::zeros(nv),
+            ov: vec![Motion::zero(); nj],
+            oa_gf: vec![Motion::zero(); nj],
             Yaba: vec![Matrix6::zeros(); nj],
             pA: vec![Vector6::zeros(); nj],
             U: vec![Vector6::zeros(); nj],

@@ -127,3 +127,179 @@ impl JointModel {
         }
     }
 }
+
+/// A rotation with fast paths: the identity, a rotation about a coordinate
+/// axis (given by its sine and cosine), or a general matrix. Joint
+/// placements and joint motions of real arms are nearly always one of the
+/// first two, and then products with them only mix two columns (or rows).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rot3 {
+    /// No rotation.
+    Identity,
+    /// About +x: (sin, cos).
+    X(f64, f64),
+    /// About +y: (sin, cos).
+    Y(f64, f64),
+    /// About +z: (sin, cos).
+    Z(f64, f64),
+    /// Anything else.
+    General(Matrix3<f64>),
+}
+
+impl Rot3 {
+    /// Recognises the identity and coordinate-axis rotations exactly (same
+    /// entries, so the fast paths compute the same numbers).
+    pub fn from_matrix(r: &Matrix3<f64>) -> Rot3 {
+        if *r == Matrix3::identity() {
+            return Rot3::Identity;
+        }
+        let e = |i: usize, j: usize| r[(i, j)];
+        // Axis k: row k and column k are the unit vector e_k.
+        let unit = |k: usize| (0..3).all(|j| e(k, j) == if j == k { 1.0 } else { 0.0 } && e(j, k) == if j == k { 1.0 } else { 0.0 });
+        if unit(0) && e(1, 1) == e(2, 2) && e(2, 1) == -e(1, 2) {
+            return Rot3::X(e(2, 1), e(1, 1));
+        }
+        if unit(1) && e(0, 0) == e(2, 2) && e(0, 2) == -e(2, 0) {
+            return Rot3::Y(e(0, 2), e(0, 0));
+        }
+        if unit(2) && e(0, 0) == e(1, 1) && e(1, 0) == -e(0, 1) {
+            return Rot3::Z(e(1, 0), e(0, 0));
+        }
+        Rot3::General(*r)
+    }
+
+    /// The rotation about `axis` by the angle with sine `s` and cosine `c`.
+    #[inline]
+    pub fn about(axis: &Axis, s: f64, c: f64) -> Rot3 {
+        match axis {
+            Axis::X => Rot3::X(s, c),
+            Axis::Y => Rot3::Y(s, c),
+            Axis::Z => Rot3::Z(s, c),
+            Axis::General(a) => Rot3::General(rodrigues(a, s, c)),
+        }
+    }
+
+    /// The matrix.
+    #[inline]
+    pub fn matrix(&self) -> Matrix3<f64> {
+        match *self {
+            Rot3::Identity => Matrix3::identity(),
+            Rot3::X(s, c) => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+            Rot3::Y(s, c) => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+            Rot3::Z(s, c) => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+            Rot3::General(r) => r,
+        }
+    }
+
+    /// `m * self`: mixes two columns of `m` for an axis rotation.
+    #[inline(always)]
+    pub fn right_mul(&self, m: &Matrix3<f64>) -> Matrix3<f64> {
+        let col = |k: usize| m.column(k).into_owned();
+        match *self {
+            Rot3::Identity => *m,
+            Rot3::X(s, c) => {
+                let (c1, c2) = (col(1), col(2));
+                Matrix3::from_columns(&[col(0), c1 * c + c2 * s, c2 * c - c1 * s])
+            }
+            Rot3::Y(s, c) => {
+                let (c0, c2) = (col(0), col(2));
+                Matrix3::from_columns(&[c0 * c - c2 * s, col(1), c0 * s + c2 * c])
+            }
+            Rot3::Z(s, c) => {
+                let (c0, c1) = (col(0), col(1));
+                Matrix3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, col(2)])
+            }
+            Rot3::General(r) => crate::spatial::mat3_mul(m, &r),
+        }
+    }
+
+    /// `self * v`.
+    #[inline]
+    pub fn mul_vec(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match *self {
+            Rot3::Identity => *v,
+            Rot3::X(s, c) => Vector3::new(v.x, c * v.y - s * v.z, s * v.y + c * v.z),
+            Rot3::Y(s, c) => Vector3::new(c * v.x + s * v.z, v.y, c * v.z - s * v.x),
+            Rot3::Z(s, c) => Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z),
+            Rot3::General(r) => crate::spatial::mat3_vec(&r, v),
+        }
+    }
+
+    /// `selfᵀ * v`.
+    #[inline]
+    pub fn tr_mul_vec(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        match *self {
+            Rot3::Identity => *v,
+            Rot3::X(s, c) => Vector3::new(v.x, c * v.y + s * v.z, c * v.z - s * v.y),
+            Rot3::Y(s, c) => Vector3::new(c * v.x - s * v.z, v.y, s * v.x + c * v.z),
+            Rot3::Z(s, c) => Vector3::new(c * v.x + s * v.y, c * v.y - s * v.x, v.z),
+            Rot3::General(r) => crate::spatial::mat3_tr_vec(&r, v),
+        }
+    }
+}
+
+/// Per-joint constants derived from `Model::joints` and
+/// `Model::jointPlacements` when the model is built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointConst {
+    /// Rotation of the joint placement, with fast paths.
+    pub pl_rot: Rot3,
+    /// Translation of the joint placement.
+    pub pl_t: Vector3<f64>,
+    /// Coordinate index of the joint axis (0, 1, 2), or 3 for a general axis.
+    pub axis_k: usize,
+    /// Revolute (true) or prismatic.
+    pub revolute: bool,
+    /// Fast-path code: 0 = general; otherwise a revolute joint about
+    /// coordinate axis `(code - 1) / 4` whose placement rotation is the
+    /// identity (`(code - 1) % 4 == 3`) or about coordinate axis
+    /// `(code - 1) % 4`.
+    pub code: u8,
+    /// Sine and cosine of the placement rotation when it is about a
+    /// coordinate axis.
+    pub pl_sc: (f64, f64),
+    /// For a revolute joint whose placement translation lies along one
+    /// coordinate axis, that axis (0, 1, 2); otherwise 3.
+    pub t_axis: u8,
+}
+
+impl JointConst {
+    /// From the joint model and its placement.
+    pub fn new(jm: &JointModel, placement: &Se3) -> JointConst {
+        let pl_rot = Rot3::from_matrix(&placement.rotation);
+        let (pl, pl_sc) = match pl_rot {
+            Rot3::Identity => (Some(3u8), (0.0, 1.0)),
+            Rot3::X(s, c) => (Some(0), (s, c)),
+            Rot3::Y(s, c) => (Some(1), (s, c)),
+            Rot3::Z(s, c) => (Some(2), (s, c)),
+            Rot3::General(_) => (None, (0.0, 1.0)),
+        };
+        let k = match jm.axis {
+            Axis::X => Some(0u8),
+            Axis::Y => Some(1),
+            Axis::Z => Some(2),
+            Axis::General(_) => None,
+        };
+        let code = match (jm.kind, k, pl) {
+            (JointKind::Revolute, Some(k), Some(pl)) => 1 + 4 * k + pl,
+            _ => 0,
+        };
+        let t = placement.translation;
+        let nz: Vec<usize> = (0..3).filter(|&k| t[k] != 0.0).collect();
+        let t_axis = if jm.kind == JointKind::Revolute && nz.len() == 1 { nz[0] as u8 } else { 3 };
+        JointConst {
+            code,
+            pl_sc,
+            t_axis,
+            pl_rot,
+            pl_t: placement.translation,
+            axis_k: match jm.axis {
+                Axis::X => 0,
+                Axis::Y => 1,
+                Axis::Z => 2,
+                Axis::General(_) => 3,
+            },
+            revolute: jm.kind == JointKind::Revolute,
+        }
+    }
+}

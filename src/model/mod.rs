@@ -17,12 +17,12 @@ mod joint;
 mod urdf;
 
 pub use data::Data;
-pub use joint::{Axis, JointKind, JointModel};
+pub use joint::{Axis, JointConst, JointKind, JointModel, Rot3};
 
 use nalgebra::{DVector, Vector3};
 
 use crate::error::{Error, Result};
-use crate::spatial::{Inertia, Se3};
+use crate::spatial::{Inertia, OriginInertia, Se3};
 
 /// Index of a joint in [`Model`] (0 = universe).
 pub type JointId = usize;
@@ -99,6 +99,11 @@ pub struct Model {
     /// For each joint, the movable joints from the root down to it
     /// (inclusive), in increasing order. `supports[0]` is empty.
     pub supports: Vec<Vec<JointId>>,
+    /// Derived from `joints` and `jointPlacements` (fast paths for the
+    /// algorithms); see [`Model::update_derived`].
+    pub(crate) jconst: Vec<JointConst>,
+    /// Derived from `inertias`: each body's inertia about its joint origin.
+    pub(crate) body: Vec<OriginInertia>,
 }
 
 impl Model {
@@ -120,6 +125,14 @@ impl Model {
     /// negative masses, inertias that are not positive definite.
     pub fn from_urdf(robot: &urdf_rs::Robot) -> Result<Model> {
         urdf::build(robot)
+    }
+
+    /// Recomputes the constants the algorithms derive from `joints`,
+    /// `jointPlacements` and `inertias`. The URDF builder calls it; call it
+    /// again after editing those fields by hand.
+    pub fn update_derived(&mut self) {
+        self.jconst = self.joints.iter().zip(&self.jointPlacements).map(|(j, p)| JointConst::new(j, p)).collect();
+        self.body = self.inertias.iter().map(OriginInertia::from).collect();
     }
 
     /// The same model with another gravity vector.

@@ -134,6 +134,8 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
             effort: DVector::zeros(0),
         },
         supports: vec![Vec::new()],
+        jconst: Vec::new(),
+        body: Vec::new(),
     };
     let (mut lower, mut upper, mut vel, mut eff) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
 
@@ -232,5 +234,6 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         velocity: DVector::from_vec(vel),
         effort: DVector::from_vec(eff),
     };
+    model.update_derived();
     Ok(model)
 }

@@ -12,13 +12,15 @@
 //! * t ← t + dt
 
 mod impedance;
+mod setup;
 
 pub use impedance::JointImpedance;
+pub use setup::{parse_bool, SimSetup, Watchdog, SIM_SETTINGS};
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::algorithms::{aba, compute_frame_jacobian, ReferenceFrame};
+use crate::algorithms::{aba, compute_frame_jacobian, forward_kinematics, frame_placement, generalized_gravity, ReferenceFrame};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, Model};
 
@@ -118,6 +120,38 @@ impl Simulator {
         }
     }
 
+    /// From now on a constant external force `f` (N, world axes) on the
+    /// frame, whatever the time: what a live wrench input does. Refused
+    /// (and nothing changed) if `f` is not finite.
+    pub fn set_constant_force(&mut self, f: [f64; 3]) -> Result<()> {
+        if f.iter().any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite { what: format!("external force {f:?}") });
+        }
+        self.config.ext_force = f;
+        self.config.ext_force_start = f64::NEG_INFINITY;
+        Ok(())
+    }
+
+    /// The world position of the frame the force acts on, at `q`.
+    pub fn frame_position(&mut self, model: &Model, q: &[f64]) -> Result<Vector3<f64>> {
+        forward_kinematics(model, &mut self.data, q)?;
+        Ok(frame_placement(model, &mut self.data, self.frame).translation)
+    }
+
+    /// A safe torque to hold the arm with when no command is coming: gravity
+    /// compensation plus joint damping, τ = g(q) − `damping`·q̇, into `out`.
+    /// The arm then comes to rest where it is instead of falling.
+    pub fn hold_torque(&mut self, model: &Model, state: &SimState, damping: f64, out: &mut [f64]) -> Result<()> {
+        if out.len() != model.nv || state.v.len() != model.nv {
+            return Err(Error::SizeMismatch { what: "hold torque", got: out.len().min(state.v.len()), expected: model.nv });
+        }
+        generalized_gravity(model, &mut self.data, state.q.as_slice())?;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.data.g[i] - damping * state.v[i];
+        }
+        Ok(())
+    }
+
     /// The motor torques applied in the last step (after limits).
     pub fn applied_torque(&self) -> &DVector<f64> {
         &self.applied
@@ -162,5 +196,48 @@ impl Simulator {
         }
         state.t += dt;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::LAB_Q0;
+
+    fn ur5() -> (Model, Simulator) {
+        let model = crate::cli::load_model(None).unwrap();
+        let frame = model.frame_id("ee_link").unwrap();
+        let sim = Simulator::new(&model, frame, SimConfig::default()).unwrap();
+        (model, sim)
+    }
+
+    #[test]
+    fn the_hold_torque_keeps_the_arm_where_it_is() {
+        let (model, mut sim) = ur5();
+        let mut state = SimState::at_rest(&LAB_Q0);
+        let mut tau = vec![0.0; model.nv];
+        for _ in 0..1000 {
+            sim.hold_torque(&model, &state, 5.0, &mut tau).unwrap();
+            sim.step(&model, &mut state, &tau).unwrap();
+        }
+        let drift = (&state.q - DVector::from_column_slice(&LAB_Q0)).amax();
+        assert!(drift < 1e-9, "drift {drift}");
+        // At q0 the hold torque is g(q0) of the lab.
+        let state = SimState::at_rest(&LAB_Q0);
+        sim.hold_torque(&model, &state, 5.0, &mut tau).unwrap();
+        assert!((tau[1] + 39.09629).abs() < 1e-4 && (tau[2] + 15.60018).abs() < 1e-4, "{tau:?}");
+        assert!(sim.hold_torque(&model, &state, 5.0, &mut [0.0; 3]).is_err());
+    }
+
+    #[test]
+    fn the_frame_position_is_the_lab_one_and_a_constant_force_acts_at_once() {
+        let (model, mut sim) = ur5();
+        let p = sim.frame_position(&model, &LAB_Q0).unwrap();
+        assert!((p - Vector3::new(0.576501, 0.19145, 0.363721)).norm() < 1e-5, "{p}");
+        assert_eq!(sim.external_force(0.0), Vector3::zeros());
+        sim.set_constant_force([0.0, 0.0, 200.0]).unwrap();
+        assert_eq!(sim.external_force(0.0), Vector3::new(0.0, 0.0, 200.0));
+        assert!(sim.set_constant_force([f64::NAN, 0.0, 0.0]).is_err());
+        assert_eq!(sim.external_force(0.0), Vector3::new(0.0, 0.0, 200.0));
     }
 }

@@ -1,6 +1,6 @@
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use super::{skew, Force, Motion, Se3};
+use super::{cross, mat3_mul, mat3_vec, skew, Force, Motion, Se3};
 
 /// A rigid-body spatial inertia, stored as mass `m`, centre of mass `c`
 /// (in the frame the inertia is expressed in) and rotational inertia `I_c`
@@ -87,5 +87,80 @@ impl Inertia {
         out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(cx * m));
         out.fixed_view_mut::<3, 3>(3, 3).copy_from(&(self.inertia - cx * cx * m));
         out
+    }
+}
+
+/// A rigid-body (or composite) spatial inertia in the form the algorithms
+/// use: mass `m`, first moment `h = m·c` and rotational inertia `I` about
+/// the **frame origin** (not the centre of mass). In this form inertias of
+/// bodies expressed in the same frame add entry by entry, and `I·v` needs no
+/// centre-of-mass shift.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OriginInertia {
+    /// Mass [kg].
+    pub m: f64,
+    /// First moment of mass m·c [kg·m].
+    pub h: Vector3<f64>,
+    /// Rotational inertia about the frame origin [kg·m²] (symmetric).
+    pub I: Matrix3<f64>,
+}
+
+impl Default for OriginInertia {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl From<&Inertia> for OriginInertia {
+    fn from(y: &Inertia) -> Self {
+        let c = y.lever;
+        let m = y.mass;
+        let I = y.inertia + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
+        OriginInertia { m, h: c * m, I }
+    }
+}
+
+impl OriginInertia {
+    /// The inertia of nothing.
+    #[inline]
+    pub fn zero() -> Self {
+        Self { m: 0.0, h: Vector3::zeros(), I: Matrix3::zeros() }
+    }
+
+    /// The momentum `Y·v`: linear `m·v − h × ω`, angular `I·ω + h × v`.
+    #[inline]
+    pub fn mul_motion(&self, v: &Motion) -> Force {
+        Force { f: v.v * self.m - cross(&self.h, &v.w), n: mat3_vec(&self.I, &v.w) + cross(&self.h, &v.v) }
+    }
+
+    /// The same inertia in frame a, given aMb (self is in b):
+    /// h' = R h + m t, I' = R I Rᵀ + (2 t·Rh + m|t|²)·1 − (t (Rh)ᵀ + Rh tᵀ + m t tᵀ).
+    #[inline]
+    pub fn transformed(&self, aMb: &Se3) -> OriginInertia {
+        let r = &aMb.rotation;
+        let t = &aMb.translation;
+        let m = self.m;
+        let hr = mat3_vec(r, &self.h);
+        // R I Rᵀ, symmetric: T = R·I, then the upper triangle of T·Rᵀ.
+        let T = mat3_mul(r, &self.I);
+        let rr = |i: usize, j: usize| T[(i, 0)] * r[(j, 0)] + T[(i, 1)] * r[(j, 1)] + T[(i, 2)] * r[(j, 2)];
+        let mt = t * m;
+        let d = 2.0 * t.dot(&hr) + mt.dot(t);
+        let a = hr + mt * 0.5; // t aᵀ + a tᵀ = t hrᵀ + hr tᵀ + m t tᵀ
+        let xx = rr(0, 0) + d - 2.0 * t.x * a.x;
+        let yy = rr(1, 1) + d - 2.0 * t.y * a.y;
+        let zz = rr(2, 2) + d - 2.0 * t.z * a.z;
+        let xy = rr(0, 1) - (t.x * a.y + a.x * t.y);
+        let xz = rr(0, 2) - (t.x * a.z + a.x * t.z);
+        let yz = rr(1, 2) - (t.y * a.z + a.y * t.z);
+        OriginInertia { m, h: hr + mt, I: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz) }
+    }
+
+    /// Adds `o` (expressed in the same frame).
+    #[inline]
+    pub fn add_assign(&mut self, o: &OriginInertia) {
+        self.m += o.m;
+        self.h += o.h;
+        self.I += o.I;
     }
 }

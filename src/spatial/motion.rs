@@ -1,6 +1,6 @@
 use nalgebra::{Vector3, Vector6};
 
-use super::Force;
+use super::{cross, Force};
 
 /// A spatial motion vector (twist or spatial acceleration): linear part `v`
 /// at the origin of the frame it is expressed in, angular part `w`.
@@ -28,13 +28,13 @@ impl Motion {
     /// Motion cross product `self × m` (Featherstone's crm).
     #[inline]
     pub fn cross(&self, m: &Motion) -> Motion {
-        Motion { v: self.w.cross(&m.v) + self.v.cross(&m.w), w: self.w.cross(&m.w) }
+        Motion { v: cross(&self.w, &m.v) + cross(&self.v, &m.w), w: cross(&self.w, &m.w) }
     }
 
     /// Force cross product `self ×* f` (Featherstone's crf).
     #[inline]
     pub fn cross_force(&self, f: &Force) -> Force {
-        Force { f: self.w.cross(&f.f), n: self.w.cross(&f.n) + self.v.cross(&f.f) }
+        Force { f: cross(&self.w, &f.f), n: cross(&self.w, &f.n) + cross(&self.v, &f.f) }
     }
 
     /// Power pairing `self · f`.

@@ -1,6 +1,6 @@
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
-use super::{Force, Motion};
+use super::{cross, mat3_mul, mat3_tr_vec, mat3_vec, Force, Motion};
 
 /// A rigid transform `aMb`: the placement of frame *b* in frame *a*.
 /// `rotation` maps *b* coordinates to *a* coordinates and `translation` is
@@ -43,8 +43,8 @@ impl Se3 {
     #[inline]
     pub fn compose(&self, other: &Se3) -> Se3 {
         Se3 {
-            rotation: self.rotation * other.rotation,
-            translation: self.rotation * other.translation + self.translation,
+            rotation: mat3_mul(&self.rotation, &other.rotation),
+            translation: mat3_vec(&self.rotation, &other.translation) + self.translation,
         }
     }
 
@@ -58,35 +58,35 @@ impl Se3 {
     /// Maps a point from b to a.
     #[inline]
     pub fn act_point(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        self.rotation * p + self.translation
+        mat3_vec(&self.rotation, p) + self.translation
     }
 
     /// Motion expressed in b → the same motion expressed in a.
     #[inline]
     pub fn act_motion(&self, m: &Motion) -> Motion {
-        let w = self.rotation * m.w;
-        Motion { v: self.rotation * m.v + self.translation.cross(&w), w }
+        let w = mat3_vec(&self.rotation, &m.w);
+        Motion { v: mat3_vec(&self.rotation, &m.v) + cross(&self.translation, &w), w }
     }
 
     /// Motion expressed in a → the same motion expressed in b.
     #[inline]
     pub fn act_inv_motion(&self, m: &Motion) -> Motion {
-        let rt = self.rotation.transpose();
-        Motion { v: rt * (m.v - self.translation.cross(&m.w)), w: rt * m.w }
+        let r = &self.rotation;
+        Motion { v: mat3_tr_vec(r, &(m.v - cross(&self.translation, &m.w))), w: mat3_tr_vec(r, &m.w) }
     }
 
     /// Force expressed in b → the same force expressed in a.
     #[inline]
     pub fn act_force(&self, f: &Force) -> Force {
-        let lin = self.rotation * f.f;
-        Force { f: lin, n: self.rotation * f.n + self.translation.cross(&lin) }
+        let lin = mat3_vec(&self.rotation, &f.f);
+        Force { f: lin, n: mat3_vec(&self.rotation, &f.n) + cross(&self.translation, &lin) }
     }
 
     /// Force expressed in a → the same force expressed in b.
     #[inline]
     pub fn act_inv_force(&self, f: &Force) -> Force {
-        let rt = self.rotation.transpose();
-        Force { f: rt * f.f, n: rt * (f.n - self.translation.cross(&f.f)) }
+        let r = &self.rotation;
+        Force { f: mat3_tr_vec(r, &f.f), n: mat3_tr_vec(r, &(f.n - cross(&self.translation, &f.f))) }
     }
 }
 

@@ -1,0 +1,333 @@
+//! What `sim_node` and `controller_node` share: message conversion, private
+//! parameters as text settings, the display clock, the force arrow. Only
+//! ROS plumbing lives here; the logic is in the library
+//! (`task_space_control::interface`, `::sim`, `::experiment`).
+
+#![allow(dead_code)]
+
+use std::collections::BTreeMap;
+use std::io;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use nalgebra::Vector3;
+use rosrust::{Message, RosMsg};
+use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg, Vector3Stamped, WrenchStamped};
+use rosrust_msg::sensor_msgs::JointState;
+use rosrust_msg::std_msgs::{ColorRGBA, Header};
+use rosrust_msg::visualization_msgs::{Marker, MarkerArray};
+use task_space_control::interface::{force_arrow, MarkerShape, MarkerSpec, MARKER_FRAME};
+use task_space_control::Model;
+
+/// A message published exactly as given. rosrust replaces a header stamp of
+/// zero by "now" (and a zero seq by a counter) when it sends a message with
+/// a header; the first simulated state has stamp 0, which must stay 0.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Exact<T>(pub T);
+
+impl<T: RosMsg> RosMsg for Exact<T> {
+    fn encode<W: io::Write>(&self, w: W) -> io::Result<()> {
+        self.0.encode(w)
+    }
+    fn decode<R: io::Read>(r: R) -> io::Result<Self> {
+        T::decode(r).map(Exact)
+    }
+}
+
+impl<T: Message> Message for Exact<T> {
+    fn msg_definition() -> String {
+        T::msg_definition()
+    }
+    fn md5sum() -> String {
+        T::md5sum()
+    }
+    fn msg_type() -> String {
+        T::msg_type()
+    }
+    // No set_header: the stamp goes out as it is.
+}
+
+/// A ROS time from nanoseconds (negative ones clamp to 0).
+pub fn time_from_nanos(nanos: i64) -> rosrust::Time {
+    rosrust::Time::from_nanos(nanos.max(0))
+}
+
+/// Nanoseconds of a ROS time.
+pub fn nanos(t: &rosrust::Time) -> i64 {
+    t.nanos()
+}
+
+/// A header with `stamp` and `frame_id`.
+pub fn header(stamp: rosrust::Time, frame_id: &str) -> Header {
+    Header { seq: 0, stamp, frame_id: frame_id.to_string() }
+}
+
+/// A joint state in model order.
+pub fn joint_state(names: &[String], stamp: rosrust::Time, q: &[f64], v: &[f64], effort: &[f64]) -> JointState {
+    JointState { header: header(stamp, ""), name: names.to_vec(), position: q.to_vec(), velocity: v.to_vec(), effort: effort.to_vec() }
+}
+
+/// A stamped vector in frame `world`.
+pub fn vector3_stamped(stamp: rosrust::Time, v: &Vector3<f64>) -> Vector3Stamped {
+    Vector3Stamped { header: header(stamp, MARKER_FRAME), vector: Vector3Msg { x: v.x, y: v.y, z: v.z } }
+}
+
+fn point(p: &Vector3<f64>) -> Point {
+    Point { x: p.x, y: p.y, z: p.z }
+}
+
+/// The markers of `specs` (visualization_msgs, frame `world`), stamped.
+pub fn marker_array(specs: &[MarkerSpec], stamp: rosrust::Time) -> MarkerArray {
+    let markers = specs
+        .iter()
+        .map(|s| {
+            let mut m = Marker {
+                header: header(stamp, MARKER_FRAME),
+                ns: s.ns.to_string(),
+                id: s.id,
+                action: Marker::ADD as i32,
+                scale: Vector3Msg { x: s.scale[0], y: s.scale[1], z: s.scale[2] },
+                color: ColorRGBA { r: s.color[0], g: s.color[1], b: s.color[2], a: s.color[3] },
+                ..Default::default()
+            };
+            m.pose = Pose { position: Point::default(), orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 } };
+            match s.shape {
+                MarkerShape::Sphere => {
+                    m.type_ = Marker::SPHERE as i32;
+                    m.pose.position = point(&s.points[0]);
+                }
+                MarkerShape::Arrow => {
+                    m.type_ = Marker::ARROW as i32;
+                    m.points = vec![point(&s.points[0]), point(&s.points[1])];
+                }
+            }
+            m
+        })
+        .collect();
+    MarkerArray { markers }
+}
+
+/// One DELETEALL marker: clears what was drawn on the topic.
+pub fn delete_all(stamp: rosrust::Time) -> MarkerArray {
+    let m = Marker { header: header(stamp, MARKER_FRAME), action: Marker::DELETEALL as i32, ..Default::default() };
+    MarkerArray { markers: vec![m] }
+}
+
+/// A parameter value as the text a setting takes: numbers in shortest
+/// round-trip form, lists comma separated, booleans `true`/`false`.
+/// None for nested values (dictionaries, lists of lists).
+pub fn value_text(v: &serde_json::Value) -> Option<String> {
+    use serde_json::Value;
+    match v {
+        Value::String(s) => Some(s.clone()),
+        Value::Bool(b) => Some(b.to_string()),
+        Value::Number(n) => Some(n.to_string()),
+        Value::Array(items) => {
+            let parts: Option<Vec<String>> = items
+                .iter()
+                .map(|x| match x {
+                    Value::Number(n) => Some(n.to_string()),
+                    Value::String(s) => Some(s.clone()),
+                    Value::Bool(b) => Some(b.to_string()),
+                    _ => None,
+                })
+                .collect();
+            parts.map(|p| p.join(","))
+        }
+        Value::Null | Value::Object(_) => None,
+    }
+}
+
+/// The node's private parameters as text, by name (from the parameter
+/// cache, which the master keeps current, so this is cheap to poll). A
+/// value that cannot be a setting (a dictionary) maps to an error text.
+pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, String> {
+    let p = rosrust::param("~").ok_or_else(|| "cannot resolve the private namespace".to_string())?;
+    let value: serde_json::Value = match p.get() {
+        Ok(v) => v,
+        // No private parameter at all.
+        Err(_) => return Ok(BTreeMap::new()),
+    };
+    let serde_json::Value::Object(map) = value else {
+        return Ok(BTreeMap::new());
+    };
+    Ok(map
+        .into_iter()
+        .map(|(k, v)| {
+            let text = value_text(&v).ok_or_else(|| format!("`{k}`: {v} is not a number, list, boolean or string"));
+            (k, text)
+        })
+        .collect())
+}
+
+/// The robot: `~urdf_file` if given, else the `/robot_description`
+/// parameter, else (with a warning) the UR5 built into the binary.
+pub fn load_model(urdf_file: Option<&str>, node: &str) -> Result<Model, String> {
+    if let Some(path) = urdf_file.filter(|p| !p.is_empty()) {
+        return Model::from_urdf_file(path).map_err(|e| format!("~urdf_file `{path}`: {e}"));
+    }
+    match rosrust::param("/robot_description").map(|p| p.get::<String>()) {
+        Some(Ok(text)) => Model::from_urdf_str(&text).map_err(|e| format!("/robot_description: {e}")),
+        _ => {
+            rosrust::ros_warn!("{}: no /robot_description parameter; simulating the built-in UR5", node);
+            task_space_control::cli::load_model(None).map_err(|e| e.to_string())
+        }
+    }
+}
+
+/// True at most every `period` of wall-clock time.
+pub struct Every {
+    period: Duration,
+    last: Option<Instant>,
+}
+
+impl Every {
+    /// Every 1/rate seconds (a rate ≤ 0 or not finite: never).
+    pub fn hz(rate: f64) -> Self {
+        let period = if rate.is_finite() && rate > 0.0 { Duration::from_secs_f64(1.0 / rate) } else { Duration::MAX };
+        Self { period, last: None }
+    }
+
+    /// Whether it is time (and if so, the clock restarts).
+    pub fn due(&mut self) -> bool {
+        let now = Instant::now();
+        if self.period == Duration::MAX {
+            return false;
+        }
+        match self.last {
+            Some(t) if now.duration_since(t) < self.period => false,
+            _ => {
+                self.last = Some(now);
+                true
+            }
+        }
+    }
+}
+
+/// A live external force from `/wrench` (geometry_msgs/WrenchStamped, the
+/// force part, world frame): the latest accepted force, taken once.
+pub type PendingForce = Arc<Mutex<Option<[f64; 3]>>>;
+
+/// Subscribes to `/wrench`. Frames other than "" and `world`, and
+/// non-finite forces, are refused with a throttled warning.
+pub fn subscribe_wrench(node: &'static str) -> Result<(rosrust::Subscriber, PendingForce), String> {
+    let pending: PendingForce = Arc::new(Mutex::new(None));
+    let slot = Arc::clone(&pending);
+    let sub = rosrust::subscribe("/wrench", 10, move |w: WrenchStamped| {
+        let f = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z];
+        let frame = w.header.frame_id.trim_start_matches('/');
+        if !(frame.is_empty() || frame == MARKER_FRAME) {
+            rosrust::ros_warn_throttle!(1.0, "{}: /wrench in frame `{}` refused: give the force in `world`", node, frame);
+        } else if f.iter().any(|x| !x.is_finite()) {
+            rosrust::ros_warn_throttle!(1.0, "{}: /wrench force {:?} is not finite; refused", node, f);
+        } else if let Ok(mut s) = slot.lock() {
+            *s = Some(f);
+        }
+    })
+    .map_err(|e| format!("cannot subscribe to /wrench: {e}"))?;
+    Ok((sub, pending))
+}
+
+/// Takes the force that arrived since the last call.
+pub fn take_force(pending: &PendingForce) -> Option<[f64; 3]> {
+    pending.lock().ok().and_then(|mut s| s.take())
+}
+
+/// `/arrow`: the external force as a green arrow at the display rate,
+/// while it is non-zero; one DELETEALL when it goes back to zero.
+pub struct ArrowDisplay {
+    publisher: rosrust::Publisher<MarkerArray>,
+    every: Every,
+    shown: bool,
+}
+
+impl ArrowDisplay {
+    /// Advertises `/arrow`.
+    pub fn new(rate: f64) -> Result<Self, String> {
+        let publisher = rosrust::publish("/arrow", 10).map_err(|e| format!("cannot advertise /arrow: {e}"))?;
+        Ok(Self { publisher, every: Every::hz(rate), shown: false })
+    }
+
+    /// Draws `force` acting at the point `position()` (called only when a
+    /// marker is due), stamped `stamp`.
+    pub fn update(&mut self, stamp: rosrust::Time, force: &Vector3<f64>, position: impl FnOnce() -> Option<Vector3<f64>>) {
+        let on = force.norm() > 0.0;
+        let msg = if on {
+            if !(self.every.due() || !self.shown) {
+                return;
+            }
+            let Some(p) = position() else { return };
+            let Some(spec) = force_arrow(&p, force) else { return };
+            self.shown = true;
+            marker_array(&[spec], stamp)
+        } else if self.shown {
+            self.shown = false;
+            delete_all(stamp)
+        } else {
+            return;
+        };
+        if let Err(e) = self.publisher.send(msg) {
+            rosrust::ros_warn_throttle!(5.0, "cannot publish /arrow: {}", e);
+        }
+    }
+}
+
+/// A number option from the private parameters, or its default (with an
+/// error naming it if the value is not a number).
+pub fn option_f64(params: &BTreeMap<String, Result<String, String>>, name: &str, default: f64, node: &str) -> f64 {
+    match params.get(name) {
+        None => default,
+        Some(Ok(s)) if s.trim().is_empty() => default,
+        Some(Ok(s)) => match s.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => x,
+            _ => {
+                rosrust::ros_err!("{}: ~{} = `{}` is not a number; using {}", node, name, s, default);
+                default
+            }
+        },
+        Some(Err(e)) => {
+            rosrust::ros_err!("{}: ~{}: {}; using {}", node, name, e, default);
+            default
+        }
+    }
+}
+
+/// A text option, or its default.
+pub fn option_str(params: &BTreeMap<String, Result<String, String>>, name: &str, default: &str) -> String {
+    match params.get(name) {
+        Some(Ok(s)) if !s.trim().is_empty() => s.trim().to_string(),
+        _ => default.to_string(),
+    }
+}
+
+/// A boolean option, or its default (with an error naming it if bad).
+pub fn option_bool(params: &BTreeMap<String, Result<String, String>>, name: &str, default: bool, node: &str) -> bool {
+    match params.get(name) {
+        None => default,
+        Some(Ok(s)) => task_space_control::sim::parse_bool(name, s).unwrap_or_else(|e| {
+            rosrust::ros_err!("{}: ~{}: {}; using {}", node, name, e, default);
+            default
+        }),
+        Some(Err(e)) => {
+            rosrust::ros_err!("{}: ~{}: {}; using {}", node, name, e, default);
+            default
+        }
+    }
+}
+
+/// A count option (`~steps`): None when absent or 0.
+pub fn option_count(params: &BTreeMap<String, Result<String, String>>, name: &str, node: &str) -> Option<u64> {
+    let x = option_f64(params, name, 0.0, node);
+    if x < 0.0 || x.fract() != 0.0 {
+        rosrust::ros_err!("{}: ~{} = {} is not a whole number >= 0; ignored", node, name, x);
+        return None;
+    }
+    (x > 0.0).then_some(x as u64)
+}
+
+/// Sleeps until `deadline` (returns at once if it has passed).
+pub fn sleep_until(deadline: Instant) {
+    if let Some(wait) = deadline.checked_duration_since(Instant::now()) {
+        std::thread::sleep(wait);
+    }
+}

@@ -1,0 +1,263 @@
+//! What a simulator process starts from: the initial posture, the
+//! controlled frame (where the external force acts), the simulator settings
+//! and the joint-impedance gains applied to `/command` messages. Built from
+//! an exercise preset (or the defaults) and `NAME = VALUE` settings, the way
+//! the ROS `sim_node` reads its private parameters; each bad setting is
+//! refused on its own, naming it, and the others still apply.
+
+use super::{JointImpedance, SimConfig};
+use crate::cli::parse_vector;
+use crate::error::{Error, Result};
+use crate::experiment::{ExperimentConfig, LAB_Q0};
+
+/// The settings [`SimSetup::set_value`] knows.
+pub const SIM_SETTINGS: &[&str] = &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd"];
+
+/// The simulated arm's start and the gains of its joint impedance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSetup {
+    /// The exercise the defaults came from, if any.
+    pub exercise: Option<String>,
+    /// Initial joint positions (the arm starts at rest there).
+    pub q0: Vec<f64>,
+    /// The frame the external force acts on.
+    pub frame: String,
+    /// dt, external force, torque limits.
+    pub sim: SimConfig,
+    /// Joint stiffness Kp of the impedance (empty: zero; one value: every joint).
+    pub kp: Vec<f64>,
+    /// Joint damping Kd of the impedance (empty: zero; one value: every joint).
+    pub kd: Vec<f64>,
+}
+
+impl Default for SimSetup {
+    /// The lab's q0 (0, −1, 1, 0.5, 0, 0.5), `ee_link`, dt = 1 ms, no
+    /// force, zero impedance gains (pure torque commands).
+    fn default() -> Self {
+        Self { exercise: None, q0: LAB_Q0.to_vec(), frame: "ee_link".into(), sim: SimConfig::default(), kp: Vec::new(), kd: Vec::new() }
+    }
+}
+
+impl SimSetup {
+    /// The defaults of an exercise preset (its q0, frame, dt, force and
+    /// torque limits), or [`SimSetup::default`] without one.
+    pub fn new(exercise: Option<&str>) -> Result<Self> {
+        let Some(name) = exercise else { return Ok(Self::default()) };
+        let cfg = ExperimentConfig::preset(name)?;
+        Ok(Self { exercise: Some(name.to_string()), q0: cfg.q0, frame: cfg.frame, sim: cfg.sim, ..Self::default() })
+    }
+
+    /// From settings: `exercise` first (an empty value means none), then
+    /// the others one by one. Returns the setup and one error per refused
+    /// setting (the setup then keeps that setting's default).
+    pub fn from_settings<'a>(settings: impl IntoIterator<Item = (&'a str, &'a str)> + Clone) -> (Self, Vec<Error>) {
+        let mut refused = Vec::new();
+        let exercise = settings.clone().into_iter().find(|(k, _)| *k == "exercise").map(|(_, v)| v).filter(|v| !v.is_empty());
+        let mut setup = match Self::new(exercise) {
+            Ok(s) => s,
+            Err(e) => {
+                refused.push(Error::Config(format!("`exercise`: {e}")));
+                Self::default()
+            }
+        };
+        for (name, value) in settings {
+            if name == "exercise" {
+                continue;
+            }
+            if let Err(e) = setup.set_value(name, value) {
+                refused.push(e);
+            }
+        }
+        (setup, refused)
+    }
+
+    /// Applies one setting (one of [`SIM_SETTINGS`] but `exercise`).
+    pub fn set_value(&mut self, name: &str, value: &str) -> Result<()> {
+        let nums = || parse_vector(name, value).map_err(|e| Error::Config(e.to_string()));
+        let scalar = || -> Result<f64> {
+            match nums()?.as_slice() {
+                [x] => Ok(*x),
+                v => Err(Error::Config(format!("`{name}` takes one number, got {}", v.len()))),
+            }
+        };
+        let gains = || -> Result<Vec<f64>> {
+            if value.trim().is_empty() {
+                return Ok(Vec::new());
+            }
+            let g = nums()?;
+            if g.iter().any(|x| *x < 0.0) {
+                return Err(Error::Config(format!("`{name}` = {g:?} must be >= 0")));
+            }
+            Ok(g)
+        };
+        match name {
+            "q0" => self.q0 = nums()?,
+            "dt" => {
+                let dt = scalar()?;
+                if dt <= 0.0 {
+                    return Err(Error::Config(format!("`dt` = {dt} must be > 0")));
+                }
+                self.sim.dt = dt;
+            }
+            "ext_force" => match nums()?.as_slice() {
+                [x, y, z] => self.sim.ext_force = [*x, *y, *z],
+                v => return Err(Error::Config(format!("`ext_force` takes 3 numbers, got {}", v.len()))),
+            },
+            "ext_force_start" => self.sim.ext_force_start = scalar()?,
+            "torque_limits" => {
+                self.sim.torque_limits = parse_bool(name, value)?;
+            }
+            "frame" => {
+                if value.trim().is_empty() {
+                    return Err(Error::Config("`frame` must name a frame".into()));
+                }
+                self.frame = value.trim().to_string();
+            }
+            "kp" => self.kp = gains()?,
+            "kd" => self.kd = gains()?,
+            _ => return Err(Error::Config(format!("unknown setting `{name}` (known: {})", SIM_SETTINGS.join(" ")))),
+        }
+        Ok(())
+    }
+
+    /// Checks the setup against a model with `nv` joints.
+    pub fn validate(&self, nv: usize) -> Result<()> {
+        self.sim.validate()?;
+        if self.q0.len() != nv {
+            return Err(Error::Config(format!("`q0` = {:?} must have {nv} entries", self.q0)));
+        }
+        self.impedance(nv).map(|_| ())
+    }
+
+    /// Makes the setup fit `model`, replacing what does not by a safe value
+    /// and returning one error per replacement: a q0 of the wrong length by
+    /// the lab's q0 (six joints) or zeros, gains of the wrong length by zero
+    /// gains, an unknown frame by `ee_link` or the model's last frame.
+    pub fn fit(&mut self, model: &crate::Model) -> Vec<Error> {
+        let mut out = Vec::new();
+        let n = model.nv;
+        if self.q0.len() != n {
+            let q0 = if n == LAB_Q0.len() { LAB_Q0.to_vec() } else { vec![0.0; n] };
+            out.push(Error::Config(format!("`q0` = {:?} must have {n} entries; using {q0:?}", self.q0)));
+            self.q0 = q0;
+        }
+        if let Err(e) = self.impedance(n) {
+            out.push(Error::Config(format!("{e}; using zero impedance gains")));
+            self.kp.clear();
+            self.kd.clear();
+        }
+        if model.frame_id(&self.frame).is_err() {
+            let fallback = if model.frame_id("ee_link").is_ok() { Some("ee_link".to_string()) } else { model.frames.last().map(|f| f.name.clone()) };
+            if let Some(f) = fallback {
+                out.push(Error::Config(format!("the model has no frame `{}`; the force acts on `{f}`", self.frame)));
+                self.frame = f;
+            }
+        }
+        out
+    }
+
+    /// The joint impedance for `n` joints: each gain list empty (zero), one
+    /// value (every joint) or `n` values.
+    pub fn impedance(&self, n: usize) -> Result<JointImpedance> {
+        let expand = |what: &str, g: &[f64]| -> Result<Vec<f64>> {
+            match g.len() {
+                0 => Ok(vec![0.0; n]),
+                1 => Ok(vec![g[0]; n]),
+                m if m == n => Ok(g.to_vec()),
+                m => Err(Error::Config(format!("`{what}` has {m} values, expected 1 or {n}"))),
+            }
+        };
+        JointImpedance::new(&expand("kp", &self.kp)?, &expand("kd", &self.kd)?)
+    }
+}
+
+/// `true`/`false` (also `1`/`0`), naming the setting on error.
+pub fn parse_bool(name: &str, value: &str) -> Result<bool> {
+    match value.trim() {
+        "true" | "True" | "1" => Ok(true),
+        "false" | "False" | "0" => Ok(false),
+        v => Err(Error::Config(format!("`{name}` takes true or false, got `{v}`"))),
+    }
+}
+
+/// Hold-on-silence for a stream of commands: fresh while the last command
+/// is at most `timeout` seconds old (times in seconds on any monotonic
+/// clock the caller chooses).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Watchdog {
+    /// Longest accepted silence (s).
+    pub timeout: f64,
+    last: Option<f64>,
+}
+
+impl Watchdog {
+    /// A watchdog that has seen nothing yet (so it is not fresh).
+    pub fn new(timeout: f64) -> Self {
+        Self { timeout, last: None }
+    }
+
+    /// A command arrived at `now`.
+    pub fn feed(&mut self, now: f64) {
+        self.last = Some(now);
+    }
+
+    /// Whether a command arrived within the timeout before `now`.
+    pub fn is_fresh(&self, now: f64) -> bool {
+        self.last.is_some_and(|t| now - t <= self.timeout)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_exercise_gives_its_start_and_force_and_settings_override_it() {
+        let s = SimSetup::new(Some("2.3")).unwrap();
+        assert_eq!(s.sim.ext_force, [0.0, 0.0, 200.0]);
+        assert_eq!(s.sim.ext_force_start, 1.0);
+        assert_eq!(s.q0, LAB_Q0.to_vec());
+        let (s, refused) = SimSetup::from_settings([("exercise", "2.3"), ("ext_force", "0,0,0"), ("kp", "400"), ("kd", "26")]);
+        assert!(refused.is_empty(), "{refused:?}");
+        assert_eq!(s.sim.ext_force, [0.0; 3]);
+        let imp = s.impedance(6).unwrap();
+        assert_eq!((imp.kp[5], imp.kd[0]), (400.0, 26.0));
+        assert_eq!(SimSetup::default().impedance(6).unwrap(), JointImpedance::zero(6));
+    }
+
+    #[test]
+    fn bad_settings_are_refused_one_by_one_naming_them() {
+        let (s, refused) = SimSetup::from_settings([("exercise", "9.9"), ("q0", "0,1,x"), ("kp", "-1"), ("dt", "0.002"), ("bogus", "1")]);
+        let text: Vec<String> = refused.iter().map(|e| e.to_string()).collect();
+        assert_eq!(text.len(), 4, "{text:?}");
+        assert!(text[0].contains("9.9"), "{}", text[0]);
+        assert!(text.iter().any(|t| t.contains("q0")), "{text:?}");
+        assert!(text.iter().any(|t| t.contains("`kp`")), "{text:?}");
+        assert!(text.iter().any(|t| t.contains("`bogus`")), "{text:?}");
+        // The good one applied, the bad ones kept their defaults.
+        assert_eq!(s.sim.dt, 0.002);
+        assert_eq!(s.q0, LAB_Q0.to_vec());
+        assert!(s.kp.is_empty());
+        assert!(SimSetup { kp: vec![1.0, 2.0], ..SimSetup::default() }.validate(6).is_err());
+        assert!(parse_bool("x", "yes").is_err());
+    }
+
+    #[test]
+    fn a_setup_that_does_not_fit_the_model_is_made_safe() {
+        let model = crate::cli::load_model(None).unwrap();
+        let mut s = SimSetup { q0: vec![1.0; 3], kp: vec![1.0, 2.0], frame: "nope".into(), ..SimSetup::default() };
+        assert_eq!(s.fit(&model).len(), 3);
+        assert_eq!((s.q0, s.kp, s.frame.as_str()), (LAB_Q0.to_vec(), vec![], "ee_link"));
+        assert!(SimSetup::default().fit(&model).is_empty());
+    }
+
+    #[test]
+    fn the_watchdog_is_fresh_only_within_its_timeout() {
+        let mut w = Watchdog::new(0.1);
+        assert!(!w.is_fresh(0.0));
+        w.feed(1.0);
+        assert!(w.is_fresh(1.05));
+        assert!(w.is_fresh(1.09));
+        assert!(!w.is_fresh(1.2));
+    }
+}
