@@ -3,29 +3,43 @@
   The UR5 under task-space control: simulator, controller,
   robot_state_publisher and RViz.
 
-    roslaunch task_space_control ur5.launch exercise:=1.1 mode:=realtime rviz:=false
+    roslaunch task_space_control ur5.launch exercise:=2.1
+    roslaunch task_space_control ur5.launch exercise:=1.4 mode:=realtime rviz:=false
+    roslaunch task_space_control ur5.launch exercise:=3.1 sim:=in_process
 
   Arguments
-    exercise    the lab exercise preset to run
-    controller  the controller to use; empty: the exercise's own
-    sim         standalone: sim_node runs the arm and the nodes talk over
-                /joint_states and /command; in_process: controller_node
-                simulates the arm itself and no sim_node is started
-    mode        lockstep: each simulation step waits for the command answering
-                the state it published; realtime: steps follow the 1 kHz wall clock
-    rviz        start RViz with rviz/ur5.rviz
+    exercise          the lab exercise preset to run (1.3 ... 3.6)
+    controller        the controller to use; empty: the exercise's own
+    sim               standalone: sim_node simulates the arm and the nodes talk
+                      over /joint_states and /command; in_process:
+                      controller_node simulates the arm itself, no sim_node
+    mode              lockstep: each simulation step waits for the command
+                      answering the state it published (deterministic, equal
+                      to the offline runner); realtime: steps follow the 1 kHz
+                      wall clock, the last command held, a watchdog holding
+                      the arm when commands stop
+    real_time_factor  lockstep only: at most this many simulated seconds per
+                      wall-clock second (0: as fast as the loop goes)
+    use_sim_time      nodes (RViz, robot_state_publisher) follow /clock
+    rviz              start RViz with rviz/ur5.rviz
 
   exercise, controller, sim and mode reach the nodes as private parameters
-  (~exercise, ~controller, ~sim, ~mode), always as strings.
+  (~exercise, ~controller, ~sim, ~mode), always as strings. While it runs,
+  rosparam set /controller_node/NAME VALUE changes the controller (NAME as
+  the runner's set names: controller, kx, dx, kq, ...), and a
+  geometry_msgs/PoseStamped on /controller_node/target moves the reference.
 -->
 <launch>
-  <arg name="exercise" default="1.1"/>
+  <arg name="exercise" default="2.1"/>
   <arg name="controller" default=""/>
   <arg name="sim" default="standalone"/>
   <arg name="mode" default="lockstep"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="true"/>
   <arg name="rviz_conf" default="$(find task_space_control)/rviz/ur5.rviz"/>
 
+  <param name="use_sim_time" value="$(arg use_sim_time)"/>
   <param name="robot_description" textfile="$(find task_space_control)/urdf/ur5.urdf"/>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
@@ -33,8 +47,8 @@
   <node if="$(eval sim == 'standalone')" pkg="task_space_control" type="sim_node"
         name="sim_node" output="screen" required="true">
     <param name="exercise" type="str" value="$(arg exercise)"/>
-    <param name="controller" type="str" value="$(arg controller)"/>
     <param name="mode" type="str" value="$(arg mode)"/>
+    <param name="real_time_factor" type="str" value="$(arg real_time_factor)"/>
   </node>
 
   <node pkg="task_space_control" type="controller_node" name="controller_node"
@@ -43,6 +57,7 @@
     <param name="controller" type="str" value="$(arg controller)"/>
     <param name="sim" type="str" value="$(arg sim)"/>
     <param name="mode" type="str" value="$(arg mode)"/>
+    <param name="real_time_factor" type="str" value="$(arg real_time_factor)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_conf)"/>

@@ -430,7 +430,7 @@ fn in_process(model: Model) -> Result<(), String> {
         out.after_tick(&exp.session, stamp);
         k += 1;
         if rtf > 0.0 {
-            sleep_until(started + Duration::from_secs_f64(exp.state.t / rtf));
+            sleep_until(started + secs(exp.state.t / rtf));
         }
     }
     if steps.is_some() {

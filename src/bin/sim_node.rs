@@ -33,7 +33,7 @@
 //! * `realtime`: a fixed wall-clock loop at 1/dt (1 kHz), the last command
 //!   held. Watchdog: when no command arrived for `~watchdog_timeout` s (0.1)
 //!   — and before the first one — the arm is held with τ = g(q) − d·q̇
-//!   (`~watchdog_damping` d, 5 N·m·s/rad): gravity compensation and joint
+//!   (`~watchdog_damping` d, 10 N·m·s/rad): gravity compensation and joint
 //!   damping, so it comes to rest where it is instead of falling or
 //!   following a stale torque.
 //!
@@ -126,9 +126,9 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> O
         steps,
         display_rate: positive("display_rate", 30.0),
         min_subscribers: option_f64(params, "min_subscribers", 1.0, NODE).max(0.0) as usize,
-        resend_timeout: Duration::from_secs_f64(positive("resend_timeout", 0.25)),
+        resend_timeout: secs(positive("resend_timeout", 0.25)),
         watchdog_timeout: positive("watchdog_timeout", 0.1),
-        watchdog_damping: option_f64(params, "watchdog_damping", 5.0, NODE).max(0.0),
+        watchdog_damping: option_f64(params, "watchdog_damping", 10.0, NODE).max(0.0),
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
     }
 }
@@ -268,7 +268,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>, 
         s.commanded_torque();
         s.advance()?;
         if opts.real_time_factor > 0.0 {
-            sleep_until(started + Duration::from_secs_f64(s.state.t / opts.real_time_factor));
+            sleep_until(started + secs(s.state.t / opts.real_time_factor));
         }
         if last_report.elapsed() >= Duration::from_secs(5) {
             let rate = s.step as f64 / started.elapsed().as_secs_f64();
@@ -284,7 +284,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>, 
 /// Realtime: steps on the wall clock, the latest command held, the
 /// watchdog holding the arm when commands stop.
 fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>) -> Result<(), String> {
-    let period = Duration::from_secs_f64(s.sim.config.dt);
+    let period = secs(s.sim.config.dt);
     let origin = Instant::now();
     let mut start = origin;
     let mut base_step = 0u64;

@@ -2,8 +2,9 @@
 """rostest node for smoke.test: the nodes are up and answer each other.
 
 Checks that /command (sensor_msgs/JointState) arrives from controller_node
-carrying the six UR5 joint names in order, six positions, velocities and
-efforts, zero effort, and that /joint_states and /clock are published.
+carrying the six UR5 joint names in order, six positions and velocities
+(the measured state) and six finite efforts (the torques), stamped on the
+simulator's 1 ms grid, and that /joint_states and /clock are published.
 
 With ~check_launch true (ur5_launch.test), also checks what launch/ur5.launch
 sets up: /robot_description, the nodes' private string parameters, and /tf
@@ -13,6 +14,7 @@ Private params: ~messages (how many messages of each topic to wait for,
 default 20), ~timeout (seconds per topic, default 20), ~check_launch
 (default false).
 """
+import math
 import threading
 import unittest
 
@@ -75,7 +77,9 @@ class SmokeTest(unittest.TestCase):
             self.assertEqual(list(msg.name), JOINT_NAMES)
             self.assertEqual(len(msg.position), 6)
             self.assertEqual(len(msg.velocity), 6)
-            self.assertEqual(list(msg.effort), [0.0] * 6)
+            self.assertEqual(len(msg.effort), 6)
+            self.assertTrue(all(math.isfinite(x) for x in msg.effort), list(msg.effort))
+            self.assertEqual(msg.header.stamp.to_nsec() % 1000000, 0, "stamp on the 1 ms grid")
 
     def test_joint_states(self):
         for msg in self.collect("/joint_states", JointState):
@@ -94,11 +98,11 @@ class LaunchTest(SmokeTest):
 
     def test_launch_params(self):
         self.assertIn("<robot", rospy.get_param("/robot_description"))
-        for node in ("sim_node", "controller_node"):
-            for name in ("exercise", "controller", "mode"):
+        for node, names in (("sim_node", ("exercise", "mode")), ("controller_node", ("exercise", "controller", "mode"))):
+            for name in names:
                 value = rospy.get_param("/%s/%s" % (node, name))
                 self.assertIsInstance(value, str, "/%s/%s" % (node, name))
-        self.assertEqual(rospy.get_param("/controller_node/exercise"), "1.1")
+        self.assertEqual(rospy.get_param("/controller_node/exercise"), "2.1")
         self.assertEqual(rospy.get_param("/controller_node/sim"), "standalone")
 
     def test_tf(self):

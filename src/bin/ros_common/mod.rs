@@ -169,9 +169,20 @@ pub fn load_model(urdf_file: Option<&str>, node: &str) -> Result<Model, String> 
     match rosrust::param("/robot_description").map(|p| p.get::<String>()) {
         Some(Ok(text)) => Model::from_urdf_str(&text).map_err(|e| format!("/robot_description: {e}")),
         _ => {
-            rosrust::ros_warn!("{}: no /robot_description parameter; simulating the built-in UR5", node);
+            rosrust::ros_warn!("{}: no /robot_description parameter; using the built-in UR5", node);
             task_space_control::cli::load_model(None).map_err(|e| e.to_string())
         }
+    }
+}
+
+/// `x` seconds as a Duration, saturating: negative or NaN is zero, more
+/// than 10⁹ s (a parameter gone wild) is 10⁹ s, so that adding it to an
+/// Instant cannot overflow.
+pub fn secs(x: f64) -> Duration {
+    if x.is_nan() || x <= 0.0 {
+        Duration::ZERO
+    } else {
+        Duration::from_secs_f64(x.min(1e9))
     }
 }
 
@@ -184,7 +195,7 @@ pub struct Every {
 impl Every {
     /// Every 1/rate seconds (a rate ≤ 0 or not finite: never).
     pub fn hz(rate: f64) -> Self {
-        let period = if rate.is_finite() && rate > 0.0 { Duration::from_secs_f64(1.0 / rate) } else { Duration::MAX };
+        let period = if rate.is_finite() && rate > 0.0 { secs(1.0 / rate) } else { Duration::MAX };
         Self { period, last: None }
     }
 
