@@ -16,8 +16,62 @@ use task_space_control::{Data, Model};
 const ROBOTS: [&str; 3] = ["urdf/ur5.urdf", "tests/urdf/arm7.urdf", "tests/urdf/tree_prismatic.urdf"];
 const STATES: usize = 25;
 
+/// A joint with three children (revolute on an unaligned axis, prismatic,
+/// and a fixed massive link), listed out of name order in the file.
+const THREE_CHILDREN: &str = r#"<?xml version="1.0"?>
+<robot name="three_children">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.01 0.02 0.1" rpy="0.1 0 0"/><mass value="2.0"/>
+    <inertia ixx="0.02" iyy="0.03" izz="0.015" ixy="0.001" ixz="0" iyz="0.002"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.1 0 0.05" rpy="0 0.2 0"/><mass value="1.0"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.005" ixy="0" ixz="0.001" iyz="0"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="0 0.05 0" rpy="0 0 0.3"/><mass value="0.7"/>
+    <inertia ixx="0.004" iyy="0.006" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l4"><inertial><origin xyz="0 0 0.2" rpy="0 0 0"/><mass value="3.0"/>
+    <inertia ixx="0.05" iyy="0.05" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l5"><inertial><origin xyz="0.03 0 0.03" rpy="0 0 0"/><mass value="0.4"/>
+    <inertia ixx="0.002" iyy="0.003" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="a_root" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="d_rev" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.1 0 0.2" rpy="0.3 0 0.1"/><axis xyz="0.6 0 0.8"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="c_fix" type="fixed"><parent link="l1"/><child link="l4"/>
+    <origin xyz="0 0.1 0" rpy="0 0.5 0"/></joint>
+  <joint name="b_pri" type="prismatic"><parent link="l1"/><child link="l3"/>
+    <origin xyz="0 -0.1 0.1" rpy="0 0 0.2"/><axis xyz="1 0 0"/><limit lower="-0.3" upper="0.3" effort="50" velocity="1"/></joint>
+  <joint name="e_rev" type="revolute"><parent link="l3"/><child link="l5"/>
+    <origin xyz="0.05 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+</robot>"#;
+
 fn robots() -> Vec<(String, Model)> {
-    ROBOTS.iter().map(|p| (p.to_string(), Model::from_urdf_file(repo_path(p)).expect(p))).collect()
+    let mut out: Vec<(String, Model)> = ROBOTS.iter().map(|p| (p.to_string(), Model::from_urdf_file(repo_path(p)).expect(p))).collect();
+    out.push(("three_children".into(), Model::from_urdf_str(THREE_CHILDREN).expect("three_children")));
+    out
+}
+
+#[test]
+fn children_are_ordered_by_joint_name_as_pinocchio_does() {
+    let model = Model::from_urdf_str(THREE_CHILDREN).unwrap();
+    // Depth first, a link's child joints by name: b_pri (then its child
+    // e_rev) before d_rev, whatever the file order.
+    assert_eq!(model.joint_names(), ["a_root", "b_pri", "e_rev", "d_rev"]);
+    assert_eq!(model.parents, vec![0, 0, 1, 2, 1]);
+}
+
+#[test]
+fn compute_all_terms_mass_matrix_equals_crba_on_every_robot() {
+    let mut rng = Rng(8);
+    for (name, model) in robots() {
+        let mut data = Data::new(&model);
+        for _ in 0..STATES {
+            let q = random_q(&model, &mut rng);
+            let v = rng.vec(model.nv, -2.0, 2.0);
+            crba(&model, &mut data, &q).unwrap();
+            let M = data.M.clone();
+            compute_all_terms(&model, &mut data, &q, &v).unwrap();
+            assert!((&data.M - &M).abs().max() < 1e-12, "{name}: all_terms M vs crba");
+        }
+    }
 }
 
 fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {

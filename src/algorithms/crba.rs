@@ -1,23 +1,334 @@
 //! Composite Rigid Body Algorithm: the joint-space mass matrix M(q)
 //! (Featherstone 2008, §6.2, in body coordinates as Pinocchio's
 //! `crba(..., LOCAL)`). Composite inertias are accumulated leaves to root in
-//! the joint frames, stored about the joint origin
-//! ([`OriginInertia`](crate::spatial::OriginInertia)), so moving one to the
-//! parent is a rotation (two-component mixes for coordinate-axis joints and
-//! placements) and an origin shift; Fᵢ = Y꜀ᵢ·Sᵢ is a column of Y꜀ᵢ and is
-//! carried up the ancestor chain with the same cheap transforms, each
-//! ancestor j reading M[j, i] = Sⱼᵀ·F as one component.
+//! the joint frames, about the joint origin, with the rotational part kept
+//! as its six distinct entries; moving one to the parent is a rotation
+//! (two-component mixes for coordinate-axis joints) and an origin shift
+//! (sparse when the placement translation lies along one axis). A joint
+//! whose placement rotates about its own axis has one rotation,
+//! Rot_K(θ + q). In depth-first order a joint's first child is processed
+//! just before it, so that child's share arrives in registers; other
+//! children's shares accumulate in `data.Ycrb` (see `Model::crb_flow`).
 //!
-//! [`crba`] needs only the joint placements: it writes `data.liMi`,
-//! `data.jsc`, `data.Ycrb` and `data.M` (both triangles: M is symmetric),
-//! not `data.oMi`. Inside [`compute_all_terms`](super::compute_all_terms),
-//! where the world placements exist anyway, Fᵢ goes to the world once
-//! instead and M[j, i] = Sⱼᵀ·Fᵢ with the world motion subspaces (the world
-//! Jacobian columns).
+//! Fᵢ = Y꜀ᵢ·Sᵢ is a column of Y꜀ᵢ. Each joint's step reads M[k, i] = Sᵢᵀ·Fₖ
+//! for every joint k of its subtree (a component, the columns being in
+//! joint i's frame by then) and carries all those columns to the parent's
+//! frame in one loop, specialised at compile time per joint kind (axis,
+//! placement rotation, translation axis: `jconst`); the lower triangle is
+//! then mirrored.
+//!
+//! [`crba`] needs only the joint placements: it writes `data.Ycrb`,
+//! `data.M` (both triangles: M is symmetric), its scratch `data.crb_sc` and
+//! `data.crb_F`, and `data.liMi` only for joints without a fast path (not
+//! `data.jsc`, `data.oMi`). Inside
+//! [`compute_all_terms`](super::compute_all_terms), where the world
+//! placements exist anyway, Fᵢ goes to the world once instead and
+//! M[j, i] = Sⱼᵀ·Fᵢ with the world motion subspaces (the world Jacobian
+//! columns).
 
-use super::kinematics::{act_force_sparse, li_step, shift_inertia, shift_inertia_sparse, with_joint, JointOps};
+use nalgebra::{Matrix3, Vector3};
+
+use super::kinematics::{shift_inertia, with_joint, JointOps};
 use crate::error::Result;
-use crate::model::{Data, Model};
+use crate::model::{tree, Data, JointConst, Model};
+use crate::spatial::{sin_cos, Force, OriginInertia, Se3};
+
+/// A composite inertia about the joint origin with the symmetric rotational
+/// part as six numbers: `I[k]` = I(k, k), `I[3 + k]` = the off-diagonal
+/// entry of the two axes other than k.
+#[derive(Clone, Copy)]
+struct Crb {
+    m: f64,
+    h: [f64; 3],
+    I: [f64; 6],
+}
+
+impl Crb {
+    #[inline(always)]
+    fn from_origin(y: &OriginInertia) -> Crb {
+        let I = &y.I;
+        Crb { m: y.m, h: [y.h.x, y.h.y, y.h.z], I: [I[(0, 0)], I[(1, 1)], I[(2, 2)], I[(1, 2)], I[(0, 2)], I[(0, 1)]] }
+    }
+    #[inline(always)]
+    fn to_origin(&self) -> OriginInertia {
+        let I = &self.I;
+        OriginInertia {
+            m: self.m,
+            h: Vector3::new(self.h[0], self.h[1], self.h[2]),
+            I: Matrix3::new(I[0], I[5], I[4], I[5], I[1], I[3], I[4], I[3], I[2]),
+        }
+    }
+    #[inline(always)]
+    fn add(&mut self, o: &Crb) {
+        self.m += o.m;
+        for k in 0..3 {
+            self.h[k] += o.h[k];
+        }
+        for k in 0..6 {
+            self.I[k] += o.I[k];
+        }
+    }
+    /// The entry (a, b) of the rotational part.
+    #[inline(always)]
+    fn at(&self, a: usize, b: usize) -> f64 {
+        if a == b { self.I[a] } else { self.I[6 - a - b] }
+    }
+}
+
+/// A column Fᵢ = Y꜀ᵢ·Sᵢ on its way up the tree: force `f`, moment `n`.
+#[derive(Clone, Copy)]
+struct Col {
+    f: [f64; 3],
+    n: [f64; 3],
+}
+
+/// Rotation about coordinate axis K: `Rot·x`.
+#[inline(always)]
+fn rot<const K: usize>(x: [f64; 3], s: f64, c: f64) -> [f64; 3] {
+    let (i, j) = ((K + 1) % 3, (K + 2) % 3);
+    let mut o = x;
+    o[i] = c * x[i] - s * x[j];
+    o[j] = s * x[i] + c * x[j];
+    o
+}
+
+/// `Rot I Rotᵀ` for a rotation about coordinate axis K.
+#[inline(always)]
+fn congruence<const K: usize>(I: [f64; 6], s: f64, c: f64) -> [f64; 6] {
+    let (i, j) = ((K + 1) % 3, (K + 2) % 3);
+    let (ii, jj, ij, ik, jk) = (I[i], I[j], I[3 + K], I[3 + j], I[3 + i]);
+    let (cc, ss, cs) = (c * c, s * s, c * s);
+    let cs_ij = 2.0 * cs * ij;
+    let mut o = I;
+    o[i] = cc * ii - cs_ij + ss * jj;
+    o[j] = ss * ii + cs_ij + cc * jj;
+    o[3 + K] = cs * (ii - jj) + (cc - ss) * ij;
+    o[3 + j] = c * ik - s * jk;
+    o[3 + i] = s * ik + c * jk;
+    o
+}
+
+/// A revolute joint about coordinate axis K whose `liMi` rotation is
+/// Rot_K(θ) (`D = false`: the placement rotation is the identity or about
+/// K too, θ = q + its angle) or Rot_PK(placement)·Rot_K(q) (`D = true`),
+/// and whose placement translation lies along axis TA (3: anywhere).
+struct Fast<const K: usize, const PK: usize, const D: bool, const TA: usize> {
+    s: f64,
+    c: f64,
+    ps: f64,
+    pc: f64,
+    t: [f64; 3],
+}
+
+impl<const K: usize, const PK: usize, const D: bool, const TA: usize> Fast<K, PK, D, TA> {
+    #[inline(always)]
+    fn new(jc: &JointConst, sc: (f64, f64)) -> Self {
+        let t = if TA < 3 {
+            let mut t = [0.0; 3];
+            t[TA] = jc.pl_t[TA];
+            t
+        } else {
+            [jc.pl_t.x, jc.pl_t.y, jc.pl_t.z]
+        };
+        Self { s: sc.0, c: sc.1, ps: jc.pl_sc.0, pc: jc.pl_sc.1, t }
+    }
+
+    #[inline(always)]
+    fn rot(&self, x: [f64; 3]) -> [f64; 3] {
+        let y = rot::<K>(x, self.s, self.c);
+        if D { rot::<PK>(y, self.ps, self.pc) } else { y }
+    }
+
+    /// `liMi · F` (from this joint's frame to its parent's).
+    #[inline(always)]
+    fn act(&self, F: &Col) -> Col {
+        let f = self.rot(F.f);
+        let mut n = self.rot(F.n);
+        if TA < 3 {
+            let (a1, a2) = ((TA + 1) % 3, (TA + 2) % 3);
+            let ta = self.t[TA];
+            n[a1] -= ta * f[a2];
+            n[a2] += ta * f[a1];
+        } else {
+            let t = &self.t;
+            n[0] += t[1] * f[2] - t[2] * f[1];
+            n[1] += t[2] * f[0] - t[0] * f[2];
+            n[2] += t[0] * f[1] - t[1] * f[0];
+        }
+        Col { f, n }
+    }
+
+    /// `Y` (in this joint's frame) in the parent's frame, about its origin.
+    #[inline(always)]
+    fn to_parent(&self, Y: &Crb) -> Crb {
+        let mut h = rot::<K>(Y.h, self.s, self.c);
+        let mut I = congruence::<K>(Y.I, self.s, self.c);
+        if D {
+            h = rot::<PK>(h, self.ps, self.pc);
+            I = congruence::<PK>(I, self.ps, self.pc);
+        }
+        let m = Y.m;
+        if TA < 3 {
+            // Origin moved by −t: I += (2 t·h + m|t|²)·1 − (t hᵀ + h tᵀ + m t tᵀ),
+            // which for t = t_A e_A leaves I(A, A) and touches row A only.
+            let (a1, a2) = ((TA + 1) % 3, (TA + 2) % 3);
+            let ta = self.t[TA];
+            let mta = m * ta;
+            let d = ta * (2.0 * h[TA] + mta);
+            I[a1] += d;
+            I[a2] += d;
+            I[3 + a2] -= ta * h[a1];
+            I[3 + a1] -= ta * h[a2];
+            h[TA] += mta;
+        } else {
+            let t = &self.t;
+            let mt = [m * t[0], m * t[1], m * t[2]];
+            let d = 2.0 * (t[0] * h[0] + t[1] * h[1] + t[2] * h[2]) + mt[0] * t[0] + mt[1] * t[1] + mt[2] * t[2];
+            let a = [h[0] + 0.5 * mt[0], h[1] + 0.5 * mt[1], h[2] + 0.5 * mt[2]];
+            for k in 0..3 {
+                I[k] += d - 2.0 * t[k] * a[k];
+                let (u, v) = ((k + 1) % 3, (k + 2) % 3);
+                I[3 + k] -= t[u] * a[v] + a[u] * t[v];
+                h[k] += mt[k];
+            }
+        }
+        Crb { m, h, I }
+    }
+
+    /// Y·S: f = −h × e_K, n = I e_K.
+    #[inline(always)]
+    fn column(Y: &Crb) -> Col {
+        let (i, j) = ((K + 1) % 3, (K + 2) % 3);
+        let mut f = [0.0; 3];
+        f[i] = -Y.h[j];
+        f[j] = Y.h[i];
+        Col { f, n: [Y.at(0, K), Y.at(1, K), Y.at(2, K)] }
+    }
+}
+
+#[inline(always)]
+fn col_of(x: &[f64; 6]) -> Col {
+    Col { f: [x[0], x[1], x[2]], n: [x[3], x[4], x[5]] }
+}
+
+#[inline(always)]
+fn col_to(F: &Col) -> [f64; 6] {
+    [F.f[0], F.f[1], F.f[2], F.n[0], F.n[1], F.n[2]]
+}
+
+/// Joint `i`'s step of the backward pass, given its composite inertia `Y`:
+/// `Fs` holds the columns of the joints `i..subtree_end[i]` (`Fs[0]` is
+/// written here, the others are in joint i's frame) and `col` receives
+/// M[k, i] for those joints. When the joint has a parent (`up`), the
+/// columns go to the parent's frame and Y's share of the parent's composite
+/// inertia is returned. Not inlined: one copy per joint kind keeps the
+/// column loop in registers (inlined into `crba`, 37 copies of it made the
+/// loop bookkeeping spill).
+#[inline(never)]
+fn node_fast<const K: usize, const PK: usize, const D: bool, const TA: usize>(
+    jc: &JointConst,
+    sc: (f64, f64),
+    Y: &Crb,
+    up: bool,
+    Fs: &mut [[f64; 6]],
+    col: &mut [f64],
+) -> Crb {
+    let F = Fast::<K, PK, D, TA>::column(Y);
+    let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
+    let (M0, Mk) = col.split_first_mut().expect("joint i is in its subtree");
+    *M0 = Y.I[K];
+    if !up {
+        *F0 = col_to(&F);
+        for (m, x) in Mk.iter_mut().zip(Fk.iter()) {
+            *m = x[3 + K];
+        }
+        return *Y;
+    }
+    let jo = Fast::<K, PK, D, TA>::new(jc, sc);
+    *F0 = col_to(&jo.act(&F));
+    for (m, x) in Mk.iter_mut().zip(Fk.iter_mut()) {
+        *m = x[3 + K];
+        *x = col_to(&jo.act(&col_of(x)));
+    }
+    jo.to_parent(Y)
+}
+
+/// [`node_fast`] for any joint, through `liMi[i]`.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn node_general(
+    model: &Model,
+    liMi: &[Se3],
+    i: usize,
+    Y: &Crb,
+    up: bool,
+    Fs: &mut [[f64; 6]],
+    col: &mut [f64],
+) -> Crb {
+    let jm = &model.joints[i];
+    let y = Y.to_origin();
+    let X = &liMi[i];
+    let F = y.mul_motion(&jm.motion_subspace());
+    for (k, (m, x)) in col.iter_mut().zip(Fs.iter_mut()).enumerate() {
+        let f = if k == 0 { F } else { to_force(&col_of(x)) };
+        *m = jm.project(&f);
+        *x = col_to(&from_force(&if up { X.act_force(&f) } else { f }));
+    }
+    if up { Crb::from_origin(&y.transformed(X)) } else { *Y }
+}
+
+fn to_force(F: &Col) -> Force {
+    Force { f: Vector3::new(F.f[0], F.f[1], F.f[2]), n: Vector3::new(F.n[0], F.n[1], F.n[2]) }
+}
+
+fn from_force(F: &Force) -> Col {
+    Col { f: [F.f.x, F.f.y, F.f.z], n: [F.n.x, F.n.y, F.n.z] }
+}
+
+/// Calls `$f::<K, PK, D, TA>$args` for the fast path of `jconst` code
+/// `$code` and translation axis `$ta`, or evaluates `$general`.
+macro_rules! dispatch {
+    ($code:expr, $ta:expr, $f:ident $args:tt, $general:expr) => {
+        dispatch!(@ $code, $ta, $f $args, $general,
+            (1, 0, 0, false) (2, 0, 1, true) (3, 0, 2, true) (4, 0, 0, false)
+            (5, 1, 0, true) (6, 1, 1, false) (7, 1, 2, true) (8, 1, 1, false)
+            (9, 2, 0, true) (10, 2, 1, true) (11, 2, 2, false) (12, 2, 2, false))
+    };
+    (@ $code:expr, $ta:expr, $f:ident $args:tt, $general:expr, $(($c:literal, $K:literal, $PK:literal, $D:literal))*) => {
+        match ($code, $ta) {
+            $(
+                ($c, 0) => $f::<$K, $PK, $D, 0> $args,
+                ($c, 1) => $f::<$K, $PK, $D, 1> $args,
+                ($c, 2) => $f::<$K, $PK, $D, 2> $args,
+                ($c, _) => $f::<$K, $PK, $D, 3> $args,
+            )*
+            _ => $general,
+        }
+    };
+}
+
+/// `liMi` of a joint without a fast path, given sin and cos of q.
+#[inline(never)]
+fn placement_general(model: &Model, i: usize, q: f64, s: f64, c: f64) -> Se3 {
+    let (jm, pl) = (&model.joints[i], &model.jointPlacements[i]);
+    match jm.kind {
+        crate::model::JointKind::Revolute => Se3::new(jm.axis.rotate_right(&pl.rotation, s, c), pl.translation),
+        crate::model::JointKind::Prismatic => jm.placement(pl, q),
+    }
+}
+
+/// The joint rotation of joint i from (sin q, cos q): `crb_sc` for a fast
+/// path, else `liMi`.
+#[inline(always)]
+fn set_rotation(model: &Model, data: &mut Data, i: usize, q: f64, (s, c): (f64, f64)) {
+    let jc = &model.jconst[i];
+    match jc.code {
+        0 => data.liMi[i] = placement_general(model, i, q, s, c),
+        // Rot_K(θ)·Rot_K(q) = Rot_K(θ + q).
+        1 | 6 | 11 => data.crb_sc[i] = (jc.pl_sc.0 * c + jc.pl_sc.1 * s, jc.pl_sc.1 * c - jc.pl_sc.0 * s),
+        _ => data.crb_sc[i] = (s, c),
+    }
+}
 
 /// M(q) into `data.M`.
 pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
@@ -25,38 +336,51 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     let n = model.njoints;
     let nv = model.nv;
     for i in 1..n {
-        li_step(model, data, i, q[i - 1]);
+        set_rotation(model, data, i, q[i - 1], sin_cos(q[i - 1]));
     }
-    data.Ycrb[1..].copy_from_slice(&model.body[1..]);
+    let mut carry = Crb { m: 0.0, h: [0.0; 3], I: [0.0; 6] };
+    let M = data.M.as_mut_slice();
     for i in (1..n).rev() {
+        let flow = model.crb_flow[i];
+        let mut Y = Crb::from_origin(&model.body[i]);
+        if flow & tree::CARRY_IN != 0 {
+            Y.add(&carry);
+        }
+        if flow & tree::MEM_IN != 0 {
+            Y.add(&Crb::from_origin(&data.Ycrb[i]));
+        }
+        data.Ycrb[i] = Y.to_origin();
         let p = model.parents[i];
-        let t = data.liMi[i].translation;
-        let Y = data.Ycrb[i];
+        let jc = &model.jconst[i];
+        let sc = data.crb_sc[i];
+        let up = p > 0;
+        let end = model.subtree_end[i];
         let ci = i - 1;
-        let (mut F, mii) = with_joint!(model, data, i, |jo| {
-            let F = jo.inertia_times_s(&Y);
-            if p > 0 {
-                data.Ycrb[p].add_assign(&shift_inertia_sparse(&jo.rotate_inertia(&Y), &t, model.jconst[i].t_axis));
-                (act_force_sparse(&jo, &t, &F), jo.project(&F))
-            } else {
-                (F, jo.project(&F))
-            }
-        });
-        data.M.as_mut_slice()[ci * nv + ci] = mii;
-        // Up the chain: F in joint j's frame gives M[j, i] = Sⱼᵀ F.
-        let mut j = p;
-        while j > 0 {
-            let pj = model.parents[j];
-            let tj = data.liMi[j].translation;
-            let (mji, Fp) = with_joint!(model, data, j, |jo| {
-                let mji = jo.project(&F);
-                (mji, if pj > 0 { act_force_sparse(&jo, &tj, &F) } else { F })
-            });
-            let M = data.M.as_mut_slice();
-            M[ci * nv + j - 1] = mji;
-            M[(j - 1) * nv + ci] = mji;
-            F = Fp;
-            j = pj;
+        // Column i of M, rows i - 1..end - 1 (the lower triangle).
+        let col = &mut M[ci * nv + ci..ci * nv + end - 1];
+        let Fs = &mut data.crb_F[i..end];
+        let Yp = dispatch!(
+            jc.code,
+            jc.t_axis,
+            node_fast(jc, sc, &Y, up, Fs, col),
+            node_general(model, &data.liMi, i, &Y, up, Fs, col)
+        );
+        if !up {
+            continue;
+        }
+        if flow & tree::CARRY_OUT != 0 {
+            carry = Yp;
+        } else if flow & tree::MEM_FIRST != 0 {
+            data.Ycrb[p] = Yp.to_origin();
+        } else {
+            data.Ycrb[p].add_assign(&Yp.to_origin());
+        }
+    }
+    // The upper triangle from the lower (joints on different branches keep
+    // their zeros).
+    for c in 0..nv {
+        for r in c + 1..nv {
+            M[r * nv + c] = M[c * nv + r];
         }
     }
     Ok(())

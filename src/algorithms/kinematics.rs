@@ -65,38 +65,6 @@ fn fk_fast<const K: usize, const PK: usize, const PID: bool>(model: &Model, data
     data.jsc[i] = (s, c);
 }
 
-/// The joint placement only (no world placement): writes `data.jsc[i]`
-/// and `data.liMi[i]`.
-#[inline(always)]
-fn li_fast<const K: usize, const PK: usize, const PID: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
-    let jc = &model.jconst[i];
-    let (s, c) = sin_cos(qi);
-    let (ps, pc) = jc.pl_sc;
-    let liR = if PID { axis_matrix::<K>(s, c) } else { rot_cols::<K>(&axis_matrix::<PK>(ps, pc), s, c) };
-    data.liMi[i] = Se3::new(liR, jc.pl_t);
-    data.jsc[i] = (s, c);
-}
-
-/// `liMi` and `jsc` of joint `i` at coordinate `qi`, without `oMi`.
-#[inline(always)]
-pub(crate) fn li_step(model: &Model, data: &mut Data, i: usize, qi: f64) {
-    match model.jconst[i].code {
-        1 => li_fast::<0, 0, false>(model, data, i, qi),
-        2 => li_fast::<0, 1, false>(model, data, i, qi),
-        3 => li_fast::<0, 2, false>(model, data, i, qi),
-        4 => li_fast::<0, 0, true>(model, data, i, qi),
-        5 => li_fast::<1, 0, false>(model, data, i, qi),
-        6 => li_fast::<1, 1, false>(model, data, i, qi),
-        7 => li_fast::<1, 2, false>(model, data, i, qi),
-        8 => li_fast::<1, 0, true>(model, data, i, qi),
-        9 => li_fast::<2, 0, false>(model, data, i, qi),
-        10 => li_fast::<2, 1, false>(model, data, i, qi),
-        11 => li_fast::<2, 2, false>(model, data, i, qi),
-        12 => li_fast::<2, 0, true>(model, data, i, qi),
-        _ => fk_general(model, data, i, qi),
-    }
-}
-
 /// One forward-kinematics step for joint `i` at coordinate `qi`: writes
 /// `data.jsc[i]`, `data.liMi[i]`, `data.oMi[i]`.
 #[inline(always)]
@@ -270,11 +238,6 @@ pub(crate) trait JointOps {
     fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia;
     /// `Y·S`, the momentum of the joint's unit motion.
     fn inertia_times_s(&self, y: &OriginInertia) -> crate::spatial::Force;
-    /// `t × x` with `t` the translation of `liMi`.
-    #[inline(always)]
-    fn cross_t(&self, t: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-        cross(t, x)
-    }
 }
 
 /// `R I Rᵀ` for a rotation about coordinate axis K (I symmetric).
@@ -298,40 +261,6 @@ fn congruence_axis<const K: usize>(m: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<
     out[(j, K)] = njk;
     out[(K, j)] = njk;
     out
-}
-
-/// [`shift_inertia`] for `t = t_A e_A`.
-#[inline(always)]
-fn shift_inertia_axis<const A: usize>(y: &OriginInertia, t: &Vector3<f64>) -> OriginInertia {
-    let ta = t[A];
-    let m = y.m;
-    let mut h = y.h;
-    // d = 2 t·h + m|t|², and −(t hᵀ + h tᵀ + m t tᵀ) touches row/column A only.
-    let d = ta * (2.0 * h[A] + m * ta);
-    let mut I = y.I;
-    for k in 0..3 {
-        I[(k, k)] += d;
-    }
-    I[(A, A)] -= ta * (2.0 * h[A] + m * ta);
-    for k in [(A + 1) % 3, (A + 2) % 3] {
-        let e = ta * h[k];
-        I[(A, k)] -= e;
-        I[(k, A)] -= e;
-    }
-    h[A] += m * ta;
-    OriginInertia { m, h, I }
-}
-
-/// [`shift_inertia`] using the sparsity of the translation recorded in
-/// `t_axis` (see [`JointConst`](crate::model::JointConst)).
-#[inline(always)]
-pub(crate) fn shift_inertia_sparse(y: &OriginInertia, t: &Vector3<f64>, t_axis: u8) -> OriginInertia {
-    match t_axis {
-        0 => shift_inertia_axis::<0>(y, t),
-        1 => shift_inertia_axis::<1>(y, t),
-        2 => shift_inertia_axis::<2>(y, t),
-        _ => shift_inertia(y, t),
-    }
 }
 
 /// The same inertia with its origin moved to −t: i.e. expressed in a frame
@@ -373,7 +302,6 @@ pub(crate) struct FastJoint<const K: usize, const PK: usize, const PID: bool> {
     c: f64,
     ps: f64,
     pc: f64,
-    ta: u8,
 }
 
 impl<const K: usize, const PK: usize, const PID: bool> FastJoint<K, PK, PID> {
@@ -381,7 +309,7 @@ impl<const K: usize, const PK: usize, const PID: bool> FastJoint<K, PK, PID> {
     pub(crate) fn new(model: &Model, data: &Data, i: usize) -> Self {
         let (s, c) = data.jsc[i];
         let (ps, pc) = model.jconst[i].pl_sc;
-        Self { s, c, ps, pc, ta: model.jconst[i].t_axis }
+        Self { s, c, ps, pc }
     }
 }
 
@@ -416,15 +344,6 @@ impl<const K: usize, const PK: usize, const PID: bool> JointOps for FastJoint<K,
     #[inline(always)]
     fn project(&self, f: &crate::spatial::Force) -> f64 {
         f.n[K]
-    }
-    #[inline(always)]
-    fn cross_t(&self, t: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-        match self.ta {
-            0 => cross_axis_t::<0>(t, x),
-            1 => cross_axis_t::<1>(t, x),
-            2 => cross_axis_t::<2>(t, x),
-            _ => cross(t, x),
-        }
     }
     #[inline(always)]
     fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia {
@@ -529,28 +448,9 @@ pub(crate) fn inv_motion<J: JointOps>(j: &J, t: &Vector3<f64>, m: &Motion) -> Mo
     Motion { v: j.rot_t(&(m.v - cross(t, &m.w))), w: j.rot_t(&m.w) }
 }
 
-/// `t × x` for `t = t_A e_A`.
-#[inline(always)]
-fn cross_axis_t<const A: usize>(t: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-    let i = (A + 1) % 3;
-    let j = (A + 2) % 3;
-    let mut out = Vector3::zeros();
-    out[i] = -t[A] * x[j];
-    out[j] = t[A] * x[i];
-    out
-}
-
 /// `liMi · f` through the joint's operations.
 #[inline(always)]
 pub(crate) fn act_force<J: JointOps>(j: &J, t: &Vector3<f64>, f: &crate::spatial::Force) -> crate::spatial::Force {
     let lin = j.rot(&f.f);
     crate::spatial::Force { f: lin, n: j.rot(&f.n) + cross(t, &lin) }
-}
-
-/// `liMi · f` using the sparsity of a translation along one axis (worth it
-/// where the same transform is applied many times, as in CRBA's chains).
-#[inline(always)]
-pub(crate) fn act_force_sparse<J: JointOps>(j: &J, t: &Vector3<f64>, f: &crate::spatial::Force) -> crate::spatial::Force {
-    let lin = j.rot(&f.f);
-    crate::spatial::Force { f: lin, n: j.rot(&f.n) + j.cross_t(t, &lin) }
 }

@@ -32,6 +32,13 @@ pub struct Data {
     /// Sine and cosine of each revolute joint's angle (the part of `liMi`
     /// that depends on q); (0, 1) for prismatic joints.
     pub jsc: Vec<(f64, f64)>,
+    /// CRBA: sine and cosine of each coordinate-axis revolute joint's
+    /// rotation angle about its axis in `liMi`: of q, or of q plus the
+    /// placement's angle when the placement rotates about the joint axis.
+    pub(crate) crb_sc: Vec<(f64, f64)>,
+    /// CRBA: the column Y꜀ᵢ·Sᵢ of each joint as [force; moment], carried
+    /// from frame to frame up the tree.
+    pub(crate) crb_F: Vec<[f64; 6]>,
     /// Motion subspace S of each joint in the world frame (at the world
     /// origin): the columns of `J`.
     pub oS: Vec<Motion>,
@@ -82,6 +89,8 @@ impl Data {
             f_g: vec![Force::zero(); nj],
             Ycrb: vec![OriginInertia::zero(); nj],
             jsc: vec![(0.0, 1.0); nj],
+            crb_sc: vec![(0.0, 1.0); nj],
+            crb_F: vec![[0.0; 6]; nj],
             oS: vec![Motion::zero(); nj],
             tau: DVector::zeros(nv),
             nle: DVector::zeros(nv),

@@ -104,6 +104,56 @@ pub struct Model {
     pub(crate) jconst: Vec<JointConst>,
     /// Derived from `inertias`: each body's inertia about its joint origin.
     pub(crate) body: Vec<OriginInertia>,
+    /// Derived from `parents`: how each joint's subtree inertia reaches its
+    /// parent in CRBA's backward pass (`tree::*` flags).
+    pub(crate) crb_flow: Vec<u8>,
+    /// Derived from `parents`: joint i's subtree is the joints
+    /// `i..subtree_end[i]` (depth-first order).
+    pub(crate) subtree_end: Vec<usize>,
+}
+
+/// Flags of [`Model::crb_flow`]. In depth-first order a joint's first child
+/// is the next joint, so walking backwards it is handled just before its
+/// parent and its composite inertia can be carried over in registers; the
+/// other children accumulate in `Data::Ycrb` of the parent.
+pub(crate) mod tree {
+    /// The parent is the previous joint (and not the universe): carried.
+    pub const CARRY_OUT: u8 = 1;
+    /// Not carried, and the parent's last child: starts the accumulator.
+    pub const MEM_FIRST: u8 = 2;
+    /// Not carried, not the last child: adds to the accumulator.
+    pub const MEM_ADD: u8 = 4;
+    /// The next joint is a child (its inertia arrives carried).
+    pub const CARRY_IN: u8 = 8;
+    /// Some child other than the next joint (the accumulator is set).
+    pub const MEM_IN: u8 = 16;
+
+    /// The flags of every joint from the parent indices (depth-first order).
+    pub fn flows(parents: &[usize]) -> Vec<u8> {
+        let n = parents.len();
+        let mut out = vec![0u8; n];
+        for i in 1..n {
+            let p = parents[i];
+            if p == 0 {
+                continue;
+            }
+            if p + 1 == i {
+                out[i] |= CARRY_OUT;
+                out[p] |= CARRY_IN;
+            } else {
+                out[p] |= MEM_IN;
+                let last = !(i + 1..n).any(|k| parents[k] == p);
+                out[i] |= if last { MEM_FIRST } else { MEM_ADD };
+            }
+        }
+        out
+    }
+
+    /// One past the last joint of each joint's subtree.
+    pub fn ends(parents: &[usize]) -> Vec<usize> {
+        let n = parents.len();
+        (0..n).map(|i| if i == 0 { n } else { (i + 1..n).find(|&k| parents[k] < i).unwrap_or(n) }).collect()
+    }
 }
 
 impl Model {
@@ -133,6 +183,8 @@ impl Model {
     pub fn update_derived(&mut self) {
         self.jconst = self.joints.iter().zip(&self.jointPlacements).map(|(j, p)| JointConst::new(j, p)).collect();
         self.body = self.inertias.iter().map(OriginInertia::from).collect();
+        self.crb_flow = tree::flows(&self.parents);
+        self.subtree_end = tree::ends(&self.parents);
     }
 
     /// The same model with another gravity vector.
