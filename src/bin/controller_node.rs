@@ -44,7 +44,9 @@
 //! simulator; it takes `/wrench` like `sim_node`. `~mode` realtime paces it
 //! at 1/dt on the wall clock; lockstep runs as fast as it goes (or at
 //! `~real_time_factor` × the wall clock). `~steps` N stops it after N steps;
-//! `~min_subscribers` N waits for N `/joint_states` subscribers first.
+//! `~min_subscribers` N waits for N `/joint_states` subscribers first;
+//! `~stats_file` PATH writes JSON with the steps, the wall-clock time and
+//! steps/s at the end (for `scripts/bench_ros.sh`).
 
 #![allow(non_snake_case)]
 
@@ -84,6 +86,7 @@ const NODE_OPTIONS: &[&str] = &[
     "real_time_factor",
     "urdf_file",
     "min_subscribers",
+    "stats_file",
 ];
 
 type Params = BTreeMap<String, Result<String, String>>;
@@ -433,8 +436,22 @@ fn in_process(model: Model) -> Result<(), String> {
             sleep_until(started + secs(exp.state.t / rtf));
         }
     }
+    let wall = started.elapsed().as_secs_f64();
+    let stats_file = option_str(&params, "stats_file", "");
+    if !stats_file.is_empty() {
+        let stats = serde_json::json!({
+            "node": NODE,
+            "mode": if realtime { "in_process realtime" } else { "in_process lockstep" },
+            "dt": exp.sim.config.dt,
+            "steps": k,
+            "sim_time_s": exp.state.t,
+            "wall_s": wall,
+            "steps_per_s": k as f64 / wall.max(1e-9),
+        });
+        write_stats(&stats_file, &stats, NODE);
+    }
     if steps.is_some() {
-        rosrust::ros_info!("{}: done after {} steps in {:.3} s", NODE, k, started.elapsed().as_secs_f64());
+        rosrust::ros_info!("{}: done after {} steps in {:.3} s", NODE, k, wall);
         std::thread::sleep(Duration::from_millis(300));
     }
     Ok(())

@@ -40,6 +40,13 @@
 //! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
 //! and exits cleanly; without them the simulation runs until shutdown.
 //!
+//! `~stats_file` PATH (for `scripts/bench_ros.sh`): at the end of the run,
+//! write JSON with the steps, the wall-clock time and steps/s, and the
+//! timing of `interface::CycleStats`: per state, the wall time from
+//! publishing it to receiving the `/command` stamped like it (p50, p99,
+//! max), and the missed cycles (see there). It records into buffers
+//! allocated before the run, so it adds no allocation to the loop.
+//!
 //! The arm (private parameters, defaults from `~exercise`'s preset if
 //! given): `~q0` (default the lab's 0,-1,1,0.5,0,0.5), `~dt`,
 //! `~ext_force` [3], `~ext_force_start`, `~torque_limits`, `~frame`,
@@ -58,7 +65,7 @@ use std::time::{Duration, Instant};
 use ros_common::*;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
-use task_space_control::interface::{JointCommand, StepClock};
+use task_space_control::interface::{CycleStats, JointCommand, StepClock};
 use task_space_control::sim::{JointImpedance, SimSetup, SimState, Simulator, Watchdog, SIM_SETTINGS};
 use task_space_control::Model;
 
@@ -76,6 +83,7 @@ const NODE_OPTIONS: &[&str] = &[
     "watchdog_damping",
     "real_time_factor",
     "urdf_file",
+    "stats_file",
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,6 +101,7 @@ struct Options {
     watchdog_timeout: f64,
     watchdog_damping: f64,
     real_time_factor: f64,
+    stats_file: Option<String>,
 }
 
 fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> Options {
@@ -130,8 +139,31 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> O
         watchdog_timeout: positive("watchdog_timeout", 0.1),
         watchdog_damping: option_f64(params, "watchdog_damping", 10.0, NODE).max(0.0),
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
+        stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
     }
 }
+
+/// `~stats_file`: the bench's timing, written when the run ends.
+struct Bench {
+    path: String,
+    origin: Instant,
+    stats: CycleStats,
+}
+
+impl Bench {
+    fn new(path: String, dt: f64, steps: Option<u64>) -> Self {
+        // A latency per step; an open-ended run keeps 10 min at 1 kHz.
+        let capacity = steps.map_or(600_000, |n| n.saturating_add(1).min(3_600_000)) as usize;
+        Self { path, origin: Instant::now(), stats: CycleStats::new(dt, capacity) }
+    }
+
+    fn ns(&self, t: Instant) -> u64 {
+        u64::try_from(t.saturating_duration_since(self.origin).as_nanos()).unwrap_or(u64::MAX)
+    }
+}
+
+/// A received `/command` and when it arrived.
+type Received = (JointState, Instant);
 
 /// Everything the loops share.
 struct Sim {
@@ -148,6 +180,7 @@ struct Sim {
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     force: PendingForce,
+    bench: Option<Bench>,
 }
 
 impl Sim {
@@ -159,6 +192,10 @@ impl Sim {
     fn publish(&mut self) {
         let stamp = self.stamp();
         let msg = joint_state(&self.names, stamp, self.state.q.as_slice(), self.state.v.as_slice(), self.sim.applied_torque().as_slice());
+        if let Some(b) = &mut self.bench {
+            let at = b.ns(Instant::now());
+            b.stats.sent(self.step, at);
+        }
         if let Err(e) = self.joint_states.send(Exact(msg)) {
             rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /joint_states: {}", NODE, e);
         }
@@ -204,13 +241,32 @@ impl Sim {
         }
     }
 
+    /// The bench: a command stamped `stamp` (taken) arrived at `at`.
+    fn answered(&mut self, stamp: &rosrust::Time, at: Instant) {
+        if let Some(b) = &mut self.bench {
+            if let Some(k) = self.clock.step_of_stamp(nanos(stamp)) {
+                let at = b.ns(at);
+                b.stats.answered(k, at);
+            }
+        }
+    }
+
+    /// The bench: the step from the current state starts, `lateness` after
+    /// its deadline.
+    fn step_starts(&mut self, lateness: Duration) {
+        if let Some(b) = &mut self.bench {
+            b.stats.step_starts(self.step, u64::try_from(lateness.as_nanos()).unwrap_or(u64::MAX));
+        }
+    }
+
     fn commanded_torque(&mut self) {
         self.command.torque(&self.impedance, self.state.q.as_slice(), self.state.v.as_slice(), &mut self.tau);
     }
 }
 
 /// Lockstep: state k out, the command answering it in, one step.
-fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>, command_sub: &rosrust::Subscriber) -> Result<(), String> {
+/// Returns the wall-clock time of the run.
+fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>, command_sub: &rosrust::Subscriber) -> Result<Duration, String> {
     let mut said = false;
     while rosrust::is_ok() && (s.joint_states.subscriber_count() < opts.min_subscribers || command_sub.publisher_count() < 1) {
         if !said {
@@ -239,9 +295,10 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>, 
                 break false;
             }
             match commands.recv_timeout(Duration::from_millis(20)) {
-                Ok(msg) => {
+                Ok((msg, at)) => {
                     // Answers to an earlier state (a resend) are stale.
                     if nanos(&msg.header.stamp) == stamp && s.take_command(&msg) {
+                        s.answered(&msg.header.stamp, at);
                         break true;
                     }
                 }
@@ -265,6 +322,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>, 
         if !answered {
             break;
         }
+        s.step_starts(Duration::ZERO);
         s.commanded_torque();
         s.advance()?;
         if opts.real_time_factor > 0.0 {
@@ -276,28 +334,34 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>, 
             last_report = Instant::now();
         }
     }
-    let wall = started.elapsed().as_secs_f64();
+    let elapsed = started.elapsed();
+    let wall = elapsed.as_secs_f64();
     rosrust::ros_info!("{}: lockstep: {} steps in {:.3} s of wall clock ({:.0} steps/s)", NODE, s.step, wall, s.step as f64 / wall.max(1e-9));
-    Ok(())
+    Ok(elapsed)
 }
 
 /// Realtime: steps on the wall clock, the latest command held, the
-/// watchdog holding the arm when commands stop.
-fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>) -> Result<(), String> {
+/// watchdog holding the arm when commands stop. Returns the wall-clock
+/// time of the run.
+fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>) -> Result<Duration, String> {
     let period = secs(s.sim.config.dt);
     let origin = Instant::now();
     let mut start = origin;
+    let mut deadline = origin;
     let mut base_step = 0u64;
     let mut watchdog = Watchdog::new(opts.watchdog_timeout);
     let mut holding = true;
     rosrust::ros_info!("{}: realtime run at {:.0} Hz", NODE, 1.0 / s.sim.config.dt);
     s.publish();
     while rosrust::is_ok() && !opts.steps.is_some_and(|n| s.step >= n) {
-        while let Ok(msg) = commands.try_recv() {
+        let lateness = Instant::now().saturating_duration_since(deadline);
+        while let Ok((msg, at)) = commands.try_recv() {
             if s.take_command(&msg) {
                 watchdog.feed(origin.elapsed().as_secs_f64());
+                s.answered(&msg.header.stamp, at);
             }
         }
+        s.step_starts(lateness);
         s.take_wrench();
         if watchdog.is_fresh(origin.elapsed().as_secs_f64()) {
             if holding {
@@ -320,7 +384,7 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>) 
         }
         s.advance()?;
         s.publish();
-        let deadline = start + period.mul_f64((s.step - base_step) as f64);
+        deadline = start + period.mul_f64((s.step - base_step) as f64);
         let now = Instant::now();
         if now > deadline + period * 50 {
             rosrust::ros_warn_throttle!(5.0, "{}: {:.0} ms behind the wall clock; catching up from now", NODE, (now - deadline).as_secs_f64() * 1e3);
@@ -330,7 +394,7 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<JointState>) 
             sleep_until(deadline);
         }
     }
-    Ok(())
+    Ok(origin.elapsed())
 }
 
 fn run() -> Result<(), String> {
@@ -383,9 +447,9 @@ fn run() -> Result<(), String> {
     let joint_states = rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
-    let (tx, commands) = mpsc::channel::<JointState>();
+    let (tx, commands) = mpsc::channel::<Received>();
     let command_sub = rosrust::subscribe("/command", 100, move |msg: JointState| {
-        let _ = tx.send(msg);
+        let _ = tx.send((msg, Instant::now()));
     })
     .map_err(|e| format!("cannot subscribe to /command: {e}"))?;
     let (_wrench_sub, force) = subscribe_wrench(NODE)?;
@@ -406,11 +470,27 @@ fn run() -> Result<(), String> {
         clock_pub,
         arrow,
         force,
+        bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
     };
     let result = match opts.mode {
         Mode::Lockstep => lockstep(&mut s, &opts, &commands, &command_sub),
         Mode::Realtime => realtime(&mut s, &opts, &commands),
     };
+    if let (Some(b), Ok(wall)) = (&mut s.bench, &result) {
+        let wall = wall.as_secs_f64();
+        let stats = serde_json::json!({
+            "node": NODE,
+            "mode": match opts.mode { Mode::Lockstep => "lockstep", Mode::Realtime => "realtime" },
+            "dt": s.sim.config.dt,
+            "steps": s.step,
+            "sim_time_s": s.state.t,
+            "wall_s": wall,
+            "steps_per_s": s.step as f64 / wall.max(1e-9),
+            "cycles": b.stats.summary(),
+        });
+        write_stats(&b.path, &stats, NODE);
+    }
+    let result = result.map(|_| ());
     if opts.steps.is_some() && result.is_ok() {
         rosrust::ros_info!("{}: done after {} steps (t = {:.3} s)", NODE, s.step, s.state.t);
         // Let the last messages leave before the publishers go.

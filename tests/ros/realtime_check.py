@@ -4,7 +4,8 @@
 ~check = tracking (realtime.test, with controller_node running 2.1):
   /joint_states comes at about 1 kHz of wall clock, its stamps on the 1 ms
   grid, /clock follows them, and the arm tracks the 2.1 sine (RMS error
-  below 5 mm) although each command arrives one step late.
+  below 20 mm; about 1.4 mm on an idle machine, 5 mm seen under load; the
+  1.4 PD would give about 90 mm) although each command arrives one step late.
 
 ~check = watchdog (watchdog.test, sim_node alone): without any command the
   arm is held where it starts (gravity compensation + damping, q stays at
@@ -46,7 +47,7 @@ class TrackingTest(unittest.TestCase):
         e = [norm((m.vector.x, m.vector.y, m.vector.z)) for m in errors.snapshot() if 0.5 <= m.header.stamp.to_sec() < 2.5]
         self.assertGreater(len(e), 50)
         rospy.loginfo("realtime_check: 2.1 RMS tracking error %.3f mm", rms(e) * 1e3)
-        self.assertLess(rms(e), 5e-3)
+        self.assertLess(rms(e), 20e-3)
 
 class WatchdogTest(unittest.TestCase):
     def test_watchdog(self):

@@ -342,3 +342,17 @@ pub fn sleep_until(deadline: Instant) {
         std::thread::sleep(wait);
     }
 }
+
+/// Writes `value` as JSON to `path` (`~stats_file`, for the bench); a
+/// failure is logged, the run's outcome stays.
+pub fn write_stats(path: &str, value: &serde_json::Value, node: &str) {
+    let text = serde_json::to_string_pretty(value).unwrap_or_default();
+    match std::fs::write(path, text + "\n") {
+        Ok(()) => {
+            rosrust::ros_info!("{}: timing written to {}", node, path);
+        }
+        Err(e) => {
+            rosrust::ros_err!("{}: cannot write ~stats_file `{}`: {}", node, path, e);
+        }
+    }
+}
