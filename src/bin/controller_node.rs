@@ -470,17 +470,5 @@ fn run() -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    if let Err(e) = rosrust::try_init(NODE) {
-        eprintln!("{NODE}: cannot start the ROS node: {e}");
-        return ExitCode::FAILURE;
-    }
-    let result = run();
-    if let Err(e) = &result {
-        rosrust::ros_err!("{}: {}", NODE, e);
-    }
-    rosrust::shutdown();
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(_) => ExitCode::FAILURE,
-    }
+    node_main(NODE, run)
 }

@@ -356,3 +356,21 @@ pub fn write_stats(path: &str, value: &serde_json::Value, node: &str) {
         }
     }
 }
+
+/// A node's `main`: initialise rosrust as `node`, run, log a fatal error,
+/// unregister from the master (`rosrust::shutdown`) and exit accordingly.
+pub fn node_main(node: &str, run: fn() -> Result<(), String>) -> std::process::ExitCode {
+    if let Err(e) = rosrust::try_init(node) {
+        eprintln!("{node}: cannot start the ROS node: {e}");
+        return std::process::ExitCode::FAILURE;
+    }
+    let result = run();
+    if let Err(e) = &result {
+        rosrust::ros_err!("{}: {}", node, e);
+    }
+    rosrust::shutdown();
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(_) => std::process::ExitCode::FAILURE,
+    }
+}
