@@ -17,32 +17,9 @@ use std::path::Path;
 
 use crate::error::Error;
 
-/// The task-space columns of the lab log, before the joint columns.
-pub const LAB_TASK_COLUMNS: &[&str] = &[
-    "t",
-    "x",
-    "y",
-    "z",
-    "x_des",
-    "y_des",
-    "z_des",
-    "vx",
-    "vy",
-    "vz",
-    "vx_des",
-    "vy_des",
-    "vz_des",
-    "roll",
-    "pitch",
-    "yaw",
-    "roll_des",
-    "pitch_des",
-    "yaw_des",
-    "roll_unwrapped",
-    "eo_x",
-    "eo_y",
-    "eo_z",
-];
+/// The task-space columns of the lab log, before the joint columns (the
+/// first 23 of [`LAB_LOG_HEADER`]).
+pub const LAB_TASK_COLUMNS: &[&str] = LAB_LOG_HEADER.split_at(23).0;
 
 /// Prefixes of the per-joint columns, in header order: joint positions,
 /// joint velocities, joint torques (`q1..qn, qd1..qdn, tau1..taun`).
