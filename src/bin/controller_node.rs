@@ -316,7 +316,7 @@ fn standalone(model: Model) -> Result<(), String> {
     .map_err(|e| format!("cannot subscribe to ~target: {e}"))?;
 
     while rosrust::is_ok() {
-        match rx.recv_timeout(Duration::from_millis(20)) {
+        match recv_spin_then_block(&rx, Duration::from_millis(20)) {
             Ok(Input::State(msg)) => {
                 let stamp = msg.header.stamp;
                 match ep.on_state(nanos(&stamp), &msg.name, &msg.position, &msg.velocity) {

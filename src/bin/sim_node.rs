@@ -294,7 +294,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>, co
             if !rosrust::is_ok() {
                 break false;
             }
-            match commands.recv_timeout(Duration::from_millis(20)) {
+            match recv_spin_then_block(commands, Duration::from_millis(20)) {
                 Ok((msg, at)) => {
                     // Answers to an earlier state (a resend) are stale.
                     if nanos(&msg.header.stamp) == stamp && s.take_command(&msg) {

@@ -374,3 +374,24 @@ pub fn node_main(node: &str, run: fn() -> Result<(), String>) -> std::process::E
         Err(_) => std::process::ExitCode::FAILURE,
     }
 }
+
+/// How long a lockstep loop polls its channel before it blocks: the answer
+/// to a state usually arrives within tens of µs, and a blocked thread costs
+/// a wake-up (tens of µs on a small VM) per message.
+pub const SPIN_BEFORE_BLOCKING: Duration = Duration::from_micros(150);
+
+/// `rx.recv_timeout(timeout)`, polling for [`SPIN_BEFORE_BLOCKING`] first.
+pub fn recv_spin_then_block<T>(rx: &std::sync::mpsc::Receiver<T>, timeout: Duration) -> Result<T, std::sync::mpsc::RecvTimeoutError> {
+    let start = Instant::now();
+    loop {
+        match rx.try_recv() {
+            Ok(v) => return Ok(v),
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => return Err(std::sync::mpsc::RecvTimeoutError::Disconnected),
+            Err(std::sync::mpsc::TryRecvError::Empty) => {}
+        }
+        if start.elapsed() >= SPIN_BEFORE_BLOCKING {
+            return rx.recv_timeout(timeout);
+        }
+        std::hint::spin_loop();
+    }
+}
