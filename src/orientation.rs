@@ -31,14 +31,9 @@ pub type Quat = Vector4<f64>;
 /// which is then only rounding noise.
 const PI_AXIS_SIGN_TOL: f64 = 1e-12;
 
-/// The skew-symmetric (cross-product) matrix of `v`: `skew(v)·u = v × u`.
-pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(
-        0.0, -v.z, v.y, //
-        v.z, 0.0, -v.x, //
-        -v.y, v.x, 0.0,
-    )
-}
+/// The skew-symmetric (cross-product) matrix of `v`: `skew(v)·u = v × u`
+/// (the spatial algebra's, re-exported here beside its inverse [`unskew`]).
+pub use crate::spatial::skew;
 
 /// The vee map of the skew-symmetric part of `S`: `unskew(S) = vee((S − Sᵀ)/2)`.
 ///

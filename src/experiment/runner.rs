@@ -12,7 +12,6 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::orientation::{orientation_error, rot2eul, Unwrapper};
 use crate::sim::{SimState, Simulator};
-use crate::trajectory::AngularSample;
 
 /// Joint speed beyond which a run counts as diverged (rad/s).
 pub const DIVERGED_JOINT_SPEED: f64 = 1e3;
@@ -177,12 +176,6 @@ pub fn run_preset(name: &str, sets: &[String], model: Model) -> Result<(Experime
         return Err(Error::InvalidInput(format!("exercise {name} produced no step: {:?}", outcome.diverged)));
     }
     Ok((exp, log, outcome))
-}
-
-/// The angular reference of a position-only exercise, for code that wants
-/// one anyway.
-pub fn hold(R: nalgebra::Matrix3<f64>) -> AngularSample {
-    AngularSample::at_rest(R, rot2eul(&R))
 }
 
 #[cfg(test)]
