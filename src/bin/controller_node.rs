@@ -58,6 +58,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
 use rosrust_msg::geometry_msgs::{PoseStamped, Vector3Stamped};
 use rosrust_msg::rosgraph_msgs::Clock;
@@ -87,14 +88,11 @@ const NODE_OPTIONS: &[&str] = &[
     "urdf_file",
     "min_subscribers",
     "stats_file",
+    "spin_us",
+    "tcpros_lane",
 ];
 
 type Params = BTreeMap<String, Result<String, String>>;
-
-enum Input {
-    State(JointState),
-    Target(PoseStamped),
-}
 
 /// The settings part of the parameters (errors logged here).
 fn settings_of(params: &Params, reported: &mut Vec<String>) -> BTreeMap<String, String> {
@@ -120,7 +118,7 @@ fn settings_of(params: &Params, reported: &mut Vec<String>) -> BTreeMap<String, 
 
 /// Publishers of what the controller shows.
 struct Outputs {
-    command: rosrust::Publisher<Exact<JointState>>,
+    command: DirectPublisher<Exact<JointState>>,
     tracking: rosrust::Publisher<Exact<Vector3Stamped>>,
     orientation: rosrust::Publisher<Exact<Vector3Stamped>>,
     ee_ref: rosrust::Publisher<MarkerArray>,
@@ -137,7 +135,7 @@ impl Outputs {
         status.set_latching(true);
         let every = option_f64(params, "error_every", 10.0, NODE);
         Ok(Self {
-            command: rosrust::publish("/command", 100).map_err(|e| adv(e, "/command"))?,
+            command: DirectPublisher::new("/command", 100)?,
             tracking: rosrust::publish("/tracking_error", 1000).map_err(|e| adv(e, "/tracking_error"))?,
             orientation: rosrust::publish("/orientation_error", 1000).map_err(|e| adv(e, "/orientation_error"))?,
             ee_ref: rosrust::publish("/ee_ref", 10).map_err(|e| adv(e, "/ee_ref"))?,
@@ -154,7 +152,8 @@ impl Outputs {
         let Some(r) = session.last_reference() else { return };
         let task = &session.task;
         let six_d = session.config.controller.kind.is_6d();
-        if self.ticks % self.error_every == 0 {
+        // (A send with nobody listening still wakes the publisher's thread.)
+        if self.ticks % self.error_every == 0 && self.tracking.subscriber_count() + self.orientation.subscriber_count() > 0 {
             let e = r.position.p - task.p;
             if let Err(err) = self.tracking.send(Exact(vector3_stamped(stamp, &e))) {
                 rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /tracking_error: {}", NODE, err);
@@ -304,42 +303,37 @@ fn standalone(model: Model) -> Result<(), String> {
     rosrust::ros_info!("{}: running {} (exercise {})", NODE, ep.session.controller_name(), ep.session.config.exercise);
     out.status("started", 0.0, &ep.session, "");
 
-    let (tx, rx) = mpsc::channel::<Input>();
-    let tx2 = tx.clone();
-    let _states = rosrust::subscribe("/joint_states", 1000, move |m: JointState| {
-        let _ = tx.send(Input::State(m));
-    })
-    .map_err(|e| format!("cannot subscribe to /joint_states: {e}"))?;
+    // The states are read in this thread (the lockstep hot path); the
+    // targets come through rosrust.
+    let mut states = DirectSubscriber::<JointState>::new("/joint_states")?;
+    let spin = option_spin(&reconf.params, NODE);
+    let (tx, targets) = mpsc::channel::<PoseStamped>();
     let _targets = rosrust::subscribe("~target", 10, move |m: PoseStamped| {
-        let _ = tx2.send(Input::Target(m));
+        let _ = tx.send(m);
     })
     .map_err(|e| format!("cannot subscribe to ~target: {e}"))?;
 
     while rosrust::is_ok() {
-        match recv_spin_then_block(&rx, Duration::from_millis(20)) {
-            Ok(Input::State(msg)) => {
-                let stamp = msg.header.stamp;
-                match ep.on_state(nanos(&stamp), &msg.name, &msg.position, &msg.velocity) {
-                    Ok(tick) => {
-                        let cmd = joint_state(&names, stamp, ep.q(), ep.v(), ep.torque());
-                        if let Err(e) = out.command.send(Exact(cmd)) {
-                            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /command: {}", NODE, e);
-                        }
-                        if tick == Tick::New {
-                            out.after_tick(&ep.session, stamp);
-                        }
+        if let Some(msg) = states.recv(spin, Duration::from_millis(20)) {
+            let stamp = msg.header.stamp;
+            match ep.on_state(nanos(&stamp), &msg.name, &msg.position, &msg.velocity) {
+                Ok(tick) => {
+                    let cmd = joint_state(&names, stamp, ep.q(), ep.v(), ep.torque());
+                    if let Err(e) = out.command.send(Exact(cmd)) {
+                        rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /command: {}", NODE, e);
                     }
-                    Err(e) => {
-                        rosrust::ros_warn_throttle!(1.0, "{}: /joint_states at t = {:.6} s refused, no command sent: {}", NODE, stamp.seconds(), e);
+                    if tick == Tick::New {
+                        out.after_tick(&ep.session, stamp);
                     }
                 }
+                Err(e) => {
+                    rosrust::ros_warn_throttle!(1.0, "{}: /joint_states at t = {:.6} s refused, no command sent: {}", NODE, stamp.seconds(), e);
+                }
             }
-            Ok(Input::Target(msg)) => {
-                let (t, d) = (ep.time(), reconf.target_duration());
-                handle_target(&msg, &mut ep.session, t, d);
-            }
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        while let Ok(msg) = targets.try_recv() {
+            let (t, d) = (ep.time(), reconf.target_duration());
+            handle_target(&msg, &mut ep.session, t, d);
         }
         if let Some(config) = reconf.poll(&out, ep.time(), &ep.session) {
             let r = ep.reconfigure(config);
@@ -401,7 +395,9 @@ fn in_process(model: Model) -> Result<(), String> {
         let stamp = time_from_nanos(clock.stamp_nanos(k));
         let msg = joint_state(&names, stamp, exp.state.q.as_slice(), exp.state.v.as_slice(), exp.sim.applied_torque().as_slice());
         let _ = joint_states.send(Exact(msg));
-        let _ = clock_pub.send(Clock { clock: stamp });
+        if clock_pub.subscriber_count() > 0 {
+            let _ = clock_pub.send(Clock { clock: stamp });
+        }
         let f = exp.sim.external_force(exp.state.t);
         {
             let (sim, model, q) = (&mut exp.sim, &exp.session.model, exp.state.q.as_slice());

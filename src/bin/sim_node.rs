@@ -59,9 +59,9 @@ mod ros_common;
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
-use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
@@ -84,6 +84,8 @@ const NODE_OPTIONS: &[&str] = &[
     "real_time_factor",
     "urdf_file",
     "stats_file",
+    "spin_us",
+    "tcpros_lane",
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,6 +104,7 @@ struct Options {
     watchdog_damping: f64,
     real_time_factor: f64,
     stats_file: Option<String>,
+    spin: Duration,
 }
 
 fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> Options {
@@ -140,6 +143,7 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> O
         watchdog_damping: option_f64(params, "watchdog_damping", 10.0, NODE).max(0.0),
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
         stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
+        spin: option_spin(params, NODE),
     }
 }
 
@@ -162,8 +166,8 @@ impl Bench {
     }
 }
 
-/// A received `/command` and when it arrived.
-type Received = (JointState, Instant);
+/// `/command`, read in the loop's own thread.
+type Commands = DirectSubscriber<JointState>;
 
 /// Everything the loops share.
 struct Sim {
@@ -176,7 +180,7 @@ struct Sim {
     command: JointCommand,
     tau: Vec<f64>,
     step: u64,
-    joint_states: rosrust::Publisher<Exact<JointState>>,
+    joint_states: DirectPublisher<Exact<JointState>>,
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     force: PendingForce,
@@ -199,8 +203,11 @@ impl Sim {
         if let Err(e) = self.joint_states.send(Exact(msg)) {
             rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /joint_states: {}", NODE, e);
         }
-        if let Err(e) = self.clock_pub.send(Clock { clock: stamp }) {
-            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /clock: {}", NODE, e);
+        // Nobody listening: skip it (a send wakes the publisher's thread).
+        if self.clock_pub.subscriber_count() > 0 {
+            if let Err(e) = self.clock_pub.send(Clock { clock: stamp }) {
+                rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /clock: {}", NODE, e);
+            }
         }
         let force = self.sim.external_force(self.state.t);
         let (sim, model, q) = (&mut self.sim, &self.model, self.state.q.as_slice());
@@ -266,9 +273,9 @@ impl Sim {
 
 /// Lockstep: state k out, the command answering it in, one step.
 /// Returns the wall-clock time of the run.
-fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>, command_sub: &rosrust::Subscriber) -> Result<Duration, String> {
+fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Duration, String> {
     let mut said = false;
-    while rosrust::is_ok() && (s.joint_states.subscriber_count() < opts.min_subscribers || command_sub.publisher_count() < 1) {
+    while rosrust::is_ok() && (s.joint_states.subscriber_count() < opts.min_subscribers || commands.publisher_count() < 1) {
         if !said {
             rosrust::ros_info!(
                 "{}: lockstep: waiting for {} /joint_states subscriber(s) and a /command publisher",
@@ -294,15 +301,16 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>, co
             if !rosrust::is_ok() {
                 break false;
             }
-            match recv_spin_then_block(commands, Duration::from_millis(20)) {
-                Ok((msg, at)) => {
+            match commands.recv(opts.spin, Duration::from_millis(20)) {
+                Some(msg) => {
+                    let at = Instant::now();
                     // Answers to an earlier state (a resend) are stale.
                     if nanos(&msg.header.stamp) == stamp && s.take_command(&msg) {
                         s.answered(&msg.header.stamp, at);
                         break true;
                     }
                 }
-                Err(mpsc::RecvTimeoutError::Timeout) => {
+                None => {
                     if sent.elapsed() >= opts.resend_timeout {
                         rosrust::ros_warn_throttle!(
                             2.0,
@@ -316,7 +324,6 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>, co
                         sent = Instant::now();
                     }
                 }
-                Err(mpsc::RecvTimeoutError::Disconnected) => break false,
             }
         };
         if !answered {
@@ -343,7 +350,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>, co
 /// Realtime: steps on the wall clock, the latest command held, the
 /// watchdog holding the arm when commands stop. Returns the wall-clock
 /// time of the run.
-fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>) -> Result<Duration, String> {
+fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Duration, String> {
     let period = secs(s.sim.config.dt);
     let origin = Instant::now();
     let mut start = origin;
@@ -355,12 +362,7 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>) ->
     s.publish();
     while rosrust::is_ok() && !opts.steps.is_some_and(|n| s.step >= n) {
         let lateness = Instant::now().saturating_duration_since(deadline);
-        while let Ok((msg, at)) = commands.try_recv() {
-            if s.take_command(&msg) {
-                watchdog.feed(origin.elapsed().as_secs_f64());
-                s.answered(&msg.header.stamp, at);
-            }
-        }
+        take_commands(s, commands, &mut watchdog, origin, None);
         s.step_starts(lateness);
         s.take_wrench();
         if watchdog.is_fresh(origin.elapsed().as_secs_f64()) {
@@ -391,10 +393,24 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mpsc::Receiver<Received>) ->
             start = now;
             base_step = s.step;
         } else {
-            sleep_until(deadline);
+            take_commands(s, commands, &mut watchdog, origin, Some(deadline));
         }
     }
     Ok(origin.elapsed())
+}
+
+/// Takes the commands that arrive until `until` (None: those already
+/// here), each timed as it arrives and feeding the watchdog.
+fn take_commands(s: &mut Sim, commands: &mut Commands, watchdog: &mut Watchdog, origin: Instant, until: Option<Instant>) {
+    loop {
+        let wait = until.map_or(Duration::ZERO, |t| t.saturating_duration_since(Instant::now()));
+        let Some(msg) = commands.recv(Duration::ZERO, wait) else { return };
+        let at = Instant::now();
+        if s.take_command(&msg) {
+            watchdog.feed(origin.elapsed().as_secs_f64());
+            s.answered(&msg.header.stamp, at);
+        }
+    }
 }
 
 fn run() -> Result<(), String> {
@@ -444,14 +460,10 @@ fn run() -> Result<(), String> {
         opts.steps.map(|n| format!(", {n} steps")).unwrap_or_default()
     );
 
-    let joint_states = rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
+    let joint_states = DirectPublisher::<Exact<JointState>>::new("/joint_states", 1000)?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
-    let (tx, commands) = mpsc::channel::<Received>();
-    let command_sub = rosrust::subscribe("/command", 100, move |msg: JointState| {
-        let _ = tx.send((msg, Instant::now()));
-    })
-    .map_err(|e| format!("cannot subscribe to /command: {e}"))?;
+    let mut commands = Commands::new("/command")?;
     let (_wrench_sub, force) = subscribe_wrench(NODE)?;
 
     let n = model.nv;
@@ -473,8 +485,8 @@ fn run() -> Result<(), String> {
         bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
     };
     let result = match opts.mode {
-        Mode::Lockstep => lockstep(&mut s, &opts, &commands, &command_sub),
-        Mode::Realtime => realtime(&mut s, &opts, &commands),
+        Mode::Lockstep => lockstep(&mut s, &opts, &mut commands),
+        Mode::Realtime => realtime(&mut s, &opts, &mut commands),
     };
     if let (Some(b), Ok(wall)) = (&mut s.bench, &result) {
         let wall = wall.as_secs_f64();

@@ -5,6 +5,8 @@
 
 #![allow(dead_code)]
 
+pub mod tcpros;
+
 use std::collections::BTreeMap;
 use std::io;
 use std::sync::{Arc, Mutex};
@@ -375,23 +377,20 @@ pub fn node_main(node: &str, run: fn() -> Result<(), String>) -> std::process::E
     }
 }
 
-/// How long a lockstep loop polls its channel before it blocks: the answer
+/// How long a lockstep loop polls its sockets before it blocks: the answer
 /// to a state usually arrives within tens of µs, and a blocked thread costs
-/// a wake-up (tens of µs on a small VM) per message.
-pub const SPIN_BEFORE_BLOCKING: Duration = Duration::from_micros(150);
+/// a wake-up (tens of µs on a small VM) per message. Longer spins lose on
+/// two cores: the spinning loops take the CPUs the publishers' threads need.
+pub const SPIN_BEFORE_BLOCKING: Duration = Duration::from_micros(50);
 
-/// `rx.recv_timeout(timeout)`, polling for [`SPIN_BEFORE_BLOCKING`] first.
-pub fn recv_spin_then_block<T>(rx: &std::sync::mpsc::Receiver<T>, timeout: Duration) -> Result<T, std::sync::mpsc::RecvTimeoutError> {
-    let start = Instant::now();
-    loop {
-        match rx.try_recv() {
-            Ok(v) => return Ok(v),
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => return Err(std::sync::mpsc::RecvTimeoutError::Disconnected),
-            Err(std::sync::mpsc::TryRecvError::Empty) => {}
-        }
-        if start.elapsed() >= SPIN_BEFORE_BLOCKING {
-            return rx.recv_timeout(timeout);
-        }
-        std::hint::spin_loop();
+/// `~spin_us`: the spin of a lockstep loop in µs (default
+/// [`SPIN_BEFORE_BLOCKING`]; 0 blocks at once).
+pub fn option_spin(params: &BTreeMap<String, Result<String, String>>, node: &str) -> Duration {
+    let default = SPIN_BEFORE_BLOCKING.as_secs_f64() * 1e6;
+    let us = option_f64(params, "spin_us", default, node);
+    if us < 0.0 {
+        rosrust::ros_err!("{}: ~spin_us = {} must be >= 0; using {}", node, us, default);
+        return SPIN_BEFORE_BLOCKING;
     }
+    secs(us * 1e-6)
 }
