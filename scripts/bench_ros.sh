@@ -21,16 +21,17 @@
 #            steps/s = steps / wall time of sim_node's loop, from the first
 #            state published after both sides connected to the last one.
 #            Twice: threads where the scheduler puts them, and both nodes
-#            pinned to one CPU (taskset): a lockstep round trip is a chain of
-#            about eight thread wake-ups, each one far cheaper on the CPU
-#            that is already awake. For comparison, the same steps in
+#            pinned to one CPU (taskset; the nodes then block at once instead
+#            of spinning, see ~spin_us). For comparison, the same steps in
 #            controller_node ~sim:=in_process (the simulator in the
 #            controller's loop: no transport at all).
 # realtime   sim_node at 1 kHz on the wall clock for DURATION s, the
 #            controller answering each state. sim_node (~stats_file) records:
 #            latency   wall time from publishing state k to receiving the
-#                      /command stamped like state k (taken in the subscriber
-#                      callback); p50 / p99 nearest rank, and the max;
+#                      /command stamped like state k (timed when sim_node's
+#                      loop reads it: between steps the loop waits in ppoll
+#                      on the command socket); p50 / p99 nearest rank, and
+#                      the max;
 #            missed command  step k started (the step that applies the
 #                      answer to state k, one period after state k went
 #                      out) before that answer arrived, so it ran on the

@@ -53,6 +53,7 @@ pub mod experiment;
 pub mod interface;
 pub mod orientation;
 pub mod sim;
+pub mod tcpros_wire;
 pub mod trajectory;
 
 pub use error::{Error, Result};

@@ -34,6 +34,11 @@
 //! unknown name or bad value is refused with an error naming it, and the
 //! running controller stays.
 //!
+//! `/joint_states` comes in through a `tcpros::DirectSubscriber` and
+//! `/command` goes out through a `tcpros::DirectPublisher`, read and written
+//! by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is how long the loop
+//! polls for the next state before it blocks.
+//!
 //! Messages that cannot be used (a missing joint, fields of the wrong
 //! length, NaN) are refused with a throttled warning, and no command is
 //! sent for them; so is a state the controller fails on.

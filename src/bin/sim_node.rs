@@ -37,6 +37,11 @@
 //!   damping, so it comes to rest where it is instead of falling or
 //!   following a stale torque.
 //!
+//! Transport: `/joint_states` goes out through a `tcpros::DirectPublisher`
+//! and `/command` comes in through a `tcpros::DirectSubscriber`, both
+//! written and read by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is
+//! how long the lockstep loop polls for the answer before it blocks.
+//!
 //! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
 //! and exits cleanly; without them the simulation runs until shutdown.
 //!

@@ -10,14 +10,26 @@ With ~check_launch true (ur5_launch.test), also checks what launch/ur5.launch
 sets up: /robot_description, the nodes' private string parameters, and /tf
 from robot_state_publisher.
 
+The lockstep transport (src/bin/ros_common/tcpros.rs): the master lists
+controller_node as a subscriber of /joint_states and sim_node of /command;
+sim_node's lane (the /sim_node/tcpros_lane/joint_states parameter) names
+sim_node's slave URI and speaks TCPROS to a client written here from the
+protocol (header exchange, framed JointState); a lane client with a wrong
+md5sum gets an error header, one sending garbage is dropped, and the nodes
+keep answering each other.
+
 Private params: ~messages (how many messages of each topic to wait for,
 default 20), ~timeout (seconds per topic, default 20), ~check_launch
 (default false).
 """
+import io
 import math
+import socket
+import struct
 import threading
 import unittest
 
+import rosgraph
 import rospy
 import rostest
 from rosgraph_msgs.msg import Clock
@@ -53,7 +65,111 @@ class Collector:
             return list(self.msgs)
 
 
-class SmokeTest(unittest.TestCase):
+def tcpros_header(fields):
+    """A TCPROS connection header: length-prefixed key=value fields, the
+    whole length-prefixed (little endian u32)."""
+    body = b""
+    for k, v in fields.items():
+        e = ("%s=%s" % (k, v)).encode()
+        body += struct.pack("<I", len(e)) + e
+    return struct.pack("<I", len(body)) + body
+
+
+def read_exact(sock, n):
+    data = b""
+    while len(data) < n:
+        chunk = sock.recv(n - len(data))
+        if not chunk:
+            raise EOFError("connection closed after %d of %d bytes" % (len(data), n))
+        data += chunk
+    return data
+
+
+def read_header(sock):
+    (n,) = struct.unpack("<I", read_exact(sock, 4))
+    body = read_exact(sock, n)
+    fields, i = {}, 0
+    while i < n:
+        (m,) = struct.unpack("<I", body[i:i + 4])
+        k, _, v = body[i + 4:i + 4 + m].decode().partition("=")
+        fields[k] = v
+        i += 4 + m
+    return fields
+
+
+class TransportChecks:
+    """The lockstep transport, seen from outside (mixed into the tests)."""
+
+    def lane(self):
+        lane = rospy.get_param("/sim_node/tcpros_lane/joint_states")
+        master = rosgraph.Master("/smoke_check")
+        self.assertEqual(lane["uri"], master.lookupNode("/sim_node"), "the lane names sim_node's slave URI")
+        return lane["host"], int(lane["port"])
+
+    def request(self, md5=JointState._md5sum):
+        return tcpros_header({
+            "callerid": "/smoke_check",
+            "topic": "/joint_states",
+            "md5sum": md5,
+            "type": JointState._type,
+            "message_definition": JointState._full_text,
+            "tcp_nodelay": "1",
+        })
+
+    def test_graph(self):
+        deadline = rospy.get_time() + 10.0
+        while True:
+            _, subs, _ = rosgraph.Master("/smoke_check").getSystemState()
+            subs = dict(subs)
+            ok = "/controller_node" in subs.get("/joint_states", []) and "/sim_node" in subs.get("/command", [])
+            if ok or rospy.get_time() > deadline:
+                break
+            rospy.sleep(0.2)
+        self.assertIn("/controller_node", subs.get("/joint_states", []))
+        self.assertIn("/sim_node", subs.get("/command", []))
+
+    def test_lane_speaks_tcpros(self):
+        host, port = self.lane()
+        sock = socket.create_connection((host, port), timeout=10.0)
+        try:
+            sock.sendall(self.request())
+            reply = read_header(sock)
+            self.assertNotIn("error", reply)
+            self.assertEqual(reply["md5sum"], JointState._md5sum)
+            self.assertEqual(reply["type"], JointState._type)
+            self.assertEqual(reply["callerid"], "/sim_node")
+            stamps = []
+            for _ in range(5):
+                (n,) = struct.unpack("<I", read_exact(sock, 4))
+                msg = JointState()
+                msg.deserialize(read_exact(sock, n))
+                self.assertEqual(list(msg.name), JOINT_NAMES)
+                self.assertEqual(len(msg.position), 6)
+                stamps.append(msg.header.stamp.to_nsec())
+            self.assertEqual(stamps, sorted(stamps))
+        finally:
+            sock.close()
+
+    def test_lane_refuses_bad_clients(self):
+        host, port = self.lane()
+        sock = socket.create_connection((host, port), timeout=10.0)
+        try:
+            sock.sendall(self.request(md5="0123456789abcdef0123456789abcdef"))
+            reply = read_header(sock)
+            self.assertIn("error", reply)
+            self.assertIn("md5sum", reply["error"])
+        finally:
+            sock.close()
+        for garbage in (b"\xff\xff\xff\x7f" + b"x" * 64, b"\x08\x00\x00\x00\x10\x00\x00\x00abc"):
+            sock = socket.create_connection((host, port), timeout=10.0)
+            sock.sendall(garbage)
+            sock.close()
+        # Still answering each other.
+        msgs = Collector("/command", JointState, 20).wait(20.0)
+        self.assertEqual(len(msgs), 20, "/command stopped after the bad lane clients")
+
+
+class SmokeTest(TransportChecks, unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.wanted = int(rospy.get_param("~messages", 20))

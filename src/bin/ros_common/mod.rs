@@ -383,14 +383,18 @@ pub fn node_main(node: &str, run: fn() -> Result<(), String>) -> std::process::E
 /// two cores: the spinning loops take the CPUs the publishers' threads need.
 pub const SPIN_BEFORE_BLOCKING: Duration = Duration::from_micros(50);
 
-/// `~spin_us`: the spin of a lockstep loop in µs (default
-/// [`SPIN_BEFORE_BLOCKING`]; 0 blocks at once).
+/// `~spin_us`: the spin of a lockstep loop in µs; 0 blocks at once. The
+/// default is [`SPIN_BEFORE_BLOCKING`], or 0 when the process may run on one
+/// CPU only (taskset, cgroup): there a spinning loop only delays the thread
+/// it waits for.
 pub fn option_spin(params: &BTreeMap<String, Result<String, String>>, node: &str) -> Duration {
-    let default = SPIN_BEFORE_BLOCKING.as_secs_f64() * 1e6;
-    let us = option_f64(params, "spin_us", default, node);
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let default = if cpus > 1 { SPIN_BEFORE_BLOCKING } else { Duration::ZERO };
+    let default_us = default.as_secs_f64() * 1e6;
+    let us = option_f64(params, "spin_us", default_us, node);
     if us < 0.0 {
-        rosrust::ros_err!("{}: ~spin_us = {} must be >= 0; using {}", node, us, default);
-        return SPIN_BEFORE_BLOCKING;
+        rosrust::ros_err!("{}: ~spin_us = {} must be >= 0; using {}", node, us, default_us);
+        return default;
     }
     secs(us * 1e-6)
 }

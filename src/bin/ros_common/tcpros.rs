@@ -34,7 +34,7 @@
 //! `/command`); everything else goes through rosrust.
 
 use std::collections::{BTreeSet, HashMap};
-use std::io::{self, Read, Write};
+use std::io::{self, Write};
 use std::marker::PhantomData;
 use std::net::{TcpListener, TcpStream, ToSocketAddrs};
 use std::os::fd::AsRawFd;
@@ -44,10 +44,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use rosrust::Message;
-
-/// The largest message or connection header taken (a length above it is a
-/// broken or hostile stream: the connection is dropped).
-const MAX_FRAME: usize = 64 << 20;
+use task_space_control::tcpros_wire::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer};
 
 /// How often the connector asks the master for publishers while none is
 /// connected, and once one is.
@@ -58,76 +55,21 @@ const LOOKUP_CONNECTED: Duration = Duration::from_millis(1000);
 struct Link {
     uri: String,
     stream: TcpStream,
-    buf: Vec<u8>,
-    start: usize,
-    end: usize,
-}
-
-enum Frame {
-    /// A whole message at `buf[range]`.
-    Message(std::ops::Range<usize>),
-    /// Not yet all here.
-    Partial,
+    frames: FrameBuffer,
 }
 
 impl Link {
     fn new(uri: String, stream: TcpStream) -> io::Result<Self> {
         stream.set_nonblocking(true)?;
-        Ok(Self { uri, stream, buf: vec![0; 1 << 16], start: 0, end: 0 })
-    }
-
-    /// The next whole message in the buffer, if there is one.
-    fn frame(&mut self) -> Result<Frame, String> {
-        let have = self.end - self.start;
-        if have < 4 {
-            return Ok(Frame::Partial);
-        }
-        let b = &self.buf[self.start..self.start + 4];
-        let len = u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize;
-        if len > MAX_FRAME {
-            return Err(format!("a message of {len} bytes announced (more than {MAX_FRAME})"));
-        }
-        if have < 4 + len {
-            if self.start + 4 + len > self.buf.len() {
-                // Make room: move the partial frame to the front, grow if
-                // one frame is larger than the buffer.
-                self.buf.copy_within(self.start..self.end, 0);
-                self.end -= self.start;
-                self.start = 0;
-                if 4 + len > self.buf.len() {
-                    self.buf.resize(4 + len, 0);
-                }
-            }
-            return Ok(Frame::Partial);
-        }
-        let range = self.start + 4..self.start + 4 + len;
-        self.start += 4 + len;
-        if self.start == self.end {
-            self.start = 0;
-            self.end = 0;
-        }
-        Ok(Frame::Message(range))
+        Ok(Self { uri, stream, frames: FrameBuffer::new(1 << 16) })
     }
 
     /// Reads what the socket has. Ok(true) if bytes came, Ok(false) if
     /// none were waiting; an error (or the end of the stream) ends the link.
     fn fill(&mut self) -> Result<bool, String> {
-        if self.end == self.buf.len() {
-            if self.start > 0 {
-                self.buf.copy_within(self.start..self.end, 0);
-                self.end -= self.start;
-                self.start = 0;
-            } else {
-                let n = self.buf.len() * 2;
-                self.buf.resize(n, 0);
-            }
-        }
-        match self.stream.read(&mut self.buf[self.end..]) {
+        match self.frames.fill_from(&mut self.stream) {
             Ok(0) => Err("the publisher closed the connection".into()),
-            Ok(n) => {
-                self.end += n;
-                Ok(true)
-            }
+            Ok(_) => Ok(true),
             Err(e) if e.kind() == io::ErrorKind::WouldBlock || e.kind() == io::ErrorKind::Interrupted => Ok(false),
             Err(e) => Err(e.to_string()),
         }
@@ -203,8 +145,8 @@ impl<T: Message> DirectSubscriber<T> {
     fn buffered(&mut self) -> Option<T> {
         let mut i = 0;
         while i < self.links.len() {
-            match self.links[i].frame() {
-                Ok(Frame::Message(range)) => match T::decode(&self.links[i].buf[range]) {
+            match self.links[i].frames.next_frame() {
+                Ok(Some(range)) => match T::decode(self.links[i].frames.bytes(range)) {
                     Ok(m) => return Some(m),
                     Err(e) => {
                         self.bad_messages += 1;
@@ -212,8 +154,8 @@ impl<T: Message> DirectSubscriber<T> {
                         continue;
                     }
                 },
-                Ok(Frame::Partial) => i += 1,
-                Err(e) => self.drop_link(i, &e),
+                Ok(None) => i += 1,
+                Err(e) => self.drop_link(i, &e.to_string()),
             }
         }
         None
@@ -367,11 +309,8 @@ fn connect<T: Message>(uri: &str, caller_id: &str, topic: &str) -> Result<TcpStr
         Some(lane) => lane,
         None => request_topic(uri, caller_id, topic)?,
     };
-    let addr = (host.as_str(), port)
-        .to_socket_addrs()
-        .map_err(|e| format!("{host}:{port}: {e}"))?
-        .next()
-        .ok_or_else(|| format!("{host}:{port}: no address"))?;
+    let addr =
+        (host.as_str(), port).to_socket_addrs().map_err(|e| format!("{host}:{port}: {e}"))?.next().ok_or_else(|| format!("{host}:{port}: no address"))?;
     let mut stream = TcpStream::connect_timeout(&addr, Duration::from_secs(2)).map_err(|e| format!("{addr}: {e}"))?;
     stream.set_nodelay(true).map_err(|e| e.to_string())?;
     stream.set_read_timeout(Some(Duration::from_secs(2))).map_err(|e| e.to_string())?;
@@ -383,7 +322,7 @@ fn connect<T: Message>(uri: &str, caller_id: &str, topic: &str) -> Result<TcpStr
         ("message_definition", T::msg_definition()),
         ("tcp_nodelay", "1".to_string()),
     ];
-    stream.write_all(&encode_header(&request)).map_err(|e| format!("sending the connection header: {e}"))?;
+    stream.write_all(&header_bytes(&request)).map_err(|e| format!("sending the connection header: {e}"))?;
     let fields = read_header(&mut stream).map_err(|e| format!("reading the connection header: {e}"))?;
     if let Some(err) = fields.get("error") {
         return Err(format!("the publisher refused: {err}"));
@@ -508,11 +447,9 @@ impl<T: Message> DirectPublisher<T> {
     pub fn send(&mut self, msg: T) -> Result<(), String> {
         self.take_new_lanes();
         if !self.lanes.is_empty() {
-            self.frame.clear();
-            self.frame.extend_from_slice(&[0; 4]);
+            begin_frame(&mut self.frame);
             msg.encode(&mut self.frame).map_err(|e| format!("{}: cannot encode: {e}", self.topic))?;
-            let len = (self.frame.len() - 4) as u32;
-            self.frame[..4].copy_from_slice(&len.to_le_bytes());
+            finish_frame(&mut self.frame);
             let mut i = 0;
             while i < self.lanes.len() {
                 match self.lanes[i].1.write_all(&self.frame) {
@@ -571,7 +508,7 @@ fn accept_lanes<T: Message>(listener: TcpListener, topic: String, lanes: mpsc::S
 fn lane_handshake<T: Message>(mut stream: TcpStream, topic: &str) -> Result<(String, TcpStream), String> {
     stream.set_nonblocking(false).map_err(|e| e.to_string())?;
     stream.set_read_timeout(Some(Duration::from_secs(2))).map_err(|e| e.to_string())?;
-    let fields = read_header(&mut stream)?;
+    let fields = read_header(&mut stream).map_err(|e| e.to_string())?;
     let get = |k: &str| fields.get(k).cloned().ok_or_else(|| format!("no `{k}` in the header"));
     let refusal = (|| {
         let caller = get("callerid")?;
@@ -597,66 +534,23 @@ fn lane_handshake<T: Message>(mut stream: TcpStream, topic: &str) -> Result<(Str
                 ("message_definition", T::msg_definition()),
                 ("latching", "0".to_string()),
             ];
-            stream.write_all(&encode_header(&reply)).map_err(|e| e.to_string())?;
+            stream.write_all(&header_bytes(&reply)).map_err(|e| e.to_string())?;
             stream.set_nodelay(true).map_err(|e| e.to_string())?;
             stream.set_read_timeout(None).map_err(|e| e.to_string())?;
             stream.set_write_timeout(Some(LANE_WRITE_TIMEOUT)).map_err(|e| e.to_string())?;
             Ok((caller, stream))
         }
         Err(e) => {
-            let _ = stream.write_all(&encode_header(&[("error", e.clone())]));
+            let _ = stream.write_all(&encode_header(&[("error", e.as_str())]));
             Err(e)
         }
     }
 }
 
-/// A TCPROS connection header: the fields as `key=value`, each with its
-/// length, the whole with its length (little endian u32).
-pub fn encode_header(fields: &[(&str, String)]) -> Vec<u8> {
-    let mut body = Vec::new();
-    for (k, v) in fields {
-        let entry = format!("{k}={v}");
-        body.extend_from_slice(&(entry.len() as u32).to_le_bytes());
-        body.extend_from_slice(entry.as_bytes());
-    }
-    let mut out = (body.len() as u32).to_le_bytes().to_vec();
-    out.extend_from_slice(&body);
-    out
-}
-
-/// Reads one connection header.
-pub fn read_header<R: Read>(r: &mut R) -> Result<HashMap<String, String>, String> {
-    let mut len = [0u8; 4];
-    r.read_exact(&mut len).map_err(|e| e.to_string())?;
-    let len = u32::from_le_bytes(len) as usize;
-    if len > MAX_FRAME {
-        return Err(format!("a header of {len} bytes announced"));
-    }
-    let mut body = vec![0u8; len];
-    r.read_exact(&mut body).map_err(|e| e.to_string())?;
-    decode_header(&body)
-}
-
-/// The fields of a header body.
-pub fn decode_header(mut body: &[u8]) -> Result<HashMap<String, String>, String> {
-    let mut fields = HashMap::new();
-    while !body.is_empty() {
-        if body.len() < 4 {
-            return Err("a header field is cut short".into());
-        }
-        let n = u32::from_le_bytes([body[0], body[1], body[2], body[3]]) as usize;
-        body = &body[4..];
-        if n > body.len() {
-            return Err(format!("a header field of {n} bytes, {} left", body.len()));
-        }
-        let entry = String::from_utf8_lossy(&body[..n]);
-        body = &body[n..];
-        let Some((k, v)) = entry.split_once('=') else {
-            return Err(format!("header field `{entry}` has no `=`"));
-        };
-        fields.insert(k.to_string(), v.to_string());
-    }
-    Ok(fields)
+/// A connection header from owned values.
+fn header_bytes(fields: &[(&str, String)]) -> Vec<u8> {
+    let refs: Vec<(&str, &str)> = fields.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    encode_header(&refs)
 }
 
 /// `name` after the node's command-line remappings (`from:=to`), made

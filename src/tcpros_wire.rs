@@ -1,0 +1,319 @@
+//! TCPROS on the wire, without ROS: the connection header both sides send
+//! first, and the length-prefixed messages that follow it.
+//!
+//! A header is a little-endian u32 byte count, then fields, each a u32 byte
+//! count and `key=value`. A message is a u32 byte count and the serialised
+//! message. The nodes' own transport (`src/bin/ros_common/tcpros.rs`)
+//! reads and writes these; the parsing is here so that it is tested without
+//! a ROS master, and so that bad bytes from a socket come back as an error
+//! naming what was wrong, never as a panic.
+
+use std::collections::HashMap;
+use std::io::{self, Read};
+use std::ops::Range;
+
+/// The largest header or message taken: a larger count is a broken or
+/// hostile stream, refused before anything is allocated for it.
+pub const MAX_FRAME: usize = 64 << 20;
+
+/// What is wrong with bytes read from a TCPROS connection.
+#[derive(Debug, thiserror::Error)]
+pub enum WireError {
+    #[error("a header of {0} bytes announced (at most {MAX_FRAME})")]
+    HeaderTooLong(usize),
+    #[error("a message of {0} bytes announced (at most {MAX_FRAME})")]
+    MessageTooLong(usize),
+    #[error("a header field is cut short: {wanted} bytes announced, {left} left")]
+    FieldCutShort { wanted: usize, left: usize },
+    #[error("header field `{0}` has no `=`")]
+    NoEquals(String),
+    #[error("{0}")]
+    Io(#[from] io::Error),
+}
+
+/// A connection header with `fields`, ready to send.
+pub fn encode_header(fields: &[(&str, &str)]) -> Vec<u8> {
+    let body_len: usize = fields.iter().map(|(k, v)| 4 + k.len() + 1 + v.len()).sum();
+    let mut out = Vec::with_capacity(4 + body_len);
+    out.extend_from_slice(&(body_len as u32).to_le_bytes());
+    for (k, v) in fields {
+        out.extend_from_slice(&((k.len() + 1 + v.len()) as u32).to_le_bytes());
+        out.extend_from_slice(k.as_bytes());
+        out.push(b'=');
+        out.extend_from_slice(v.as_bytes());
+    }
+    out
+}
+
+/// The fields of a header's body (what follows its byte count). A field
+/// that is not UTF-8 is read lossily; a repeated key keeps the last value.
+pub fn decode_header(mut body: &[u8]) -> Result<HashMap<String, String>, WireError> {
+    let mut fields = HashMap::new();
+    while !body.is_empty() {
+        if body.len() < 4 {
+            return Err(WireError::FieldCutShort { wanted: 4, left: body.len() });
+        }
+        let n = u32::from_le_bytes([body[0], body[1], body[2], body[3]]) as usize;
+        body = &body[4..];
+        if n > body.len() {
+            return Err(WireError::FieldCutShort { wanted: n, left: body.len() });
+        }
+        let entry = String::from_utf8_lossy(&body[..n]);
+        body = &body[n..];
+        let Some((k, v)) = entry.split_once('=') else {
+            return Err(WireError::NoEquals(entry.into_owned()));
+        };
+        fields.insert(k.to_string(), v.to_string());
+    }
+    Ok(fields)
+}
+
+/// Reads one whole header from `r`.
+pub fn read_header<R: Read>(r: &mut R) -> Result<HashMap<String, String>, WireError> {
+    let mut len = [0u8; 4];
+    r.read_exact(&mut len)?;
+    let len = u32::from_le_bytes(len) as usize;
+    if len > MAX_FRAME {
+        return Err(WireError::HeaderTooLong(len));
+    }
+    let mut body = vec![0u8; len];
+    r.read_exact(&mut body)?;
+    decode_header(&body)
+}
+
+/// Prefixes the message serialised after the first 4 bytes of `frame`
+/// with its byte count: reserve with [`begin_frame`], write the message,
+/// then call this.
+pub fn finish_frame(frame: &mut [u8]) {
+    let len = (frame.len().saturating_sub(4)) as u32;
+    frame[..4].copy_from_slice(&len.to_le_bytes());
+}
+
+/// Clears `frame` and reserves its byte count.
+pub fn begin_frame(frame: &mut Vec<u8>) {
+    frame.clear();
+    frame.extend_from_slice(&[0; 4]);
+}
+
+/// The receiving end of a stream of messages: bytes go in as they come
+/// (any split), whole messages come out. It keeps one buffer, grown only
+/// when a message is larger than it.
+#[derive(Debug)]
+pub struct FrameBuffer {
+    buf: Vec<u8>,
+    start: usize,
+    end: usize,
+}
+
+impl FrameBuffer {
+    /// A buffer of `capacity` bytes to begin with (at least 4).
+    pub fn new(capacity: usize) -> Self {
+        Self { buf: vec![0; capacity.max(4)], start: 0, end: 0 }
+    }
+
+    /// Bytes received and not yet taken as messages.
+    pub fn pending(&self) -> usize {
+        self.end - self.start
+    }
+
+    /// The next whole message, as a range for [`bytes`](Self::bytes);
+    /// None while it is not all here. A count above [`MAX_FRAME`] is an
+    /// error (the stream can only be dropped then).
+    pub fn next_frame(&mut self) -> Result<Option<Range<usize>>, WireError> {
+        let have = self.end - self.start;
+        if have < 4 {
+            return Ok(None);
+        }
+        let b = &self.buf[self.start..self.start + 4];
+        let len = u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize;
+        if len > MAX_FRAME {
+            return Err(WireError::MessageTooLong(len));
+        }
+        if have < 4 + len {
+            if self.start + 4 + len > self.buf.len() {
+                // Room for the whole message from the front of the buffer.
+                self.compact();
+                if 4 + len > self.buf.len() {
+                    self.buf.resize(4 + len, 0);
+                }
+            }
+            return Ok(None);
+        }
+        let range = self.start + 4..self.start + 4 + len;
+        self.start += 4 + len;
+        Ok(Some(range))
+    }
+
+    /// The bytes of a message [`next_frame`](Self::next_frame) returned
+    /// (valid until the next call that takes bytes in).
+    pub fn bytes(&self, range: Range<usize>) -> &[u8] {
+        &self.buf[range]
+    }
+
+    fn compact(&mut self) {
+        if self.start > 0 {
+            self.buf.copy_within(self.start..self.end, 0);
+            self.end -= self.start;
+            self.start = 0;
+        }
+    }
+
+    /// Reads once from `r` into the buffer: the byte count read (0 at the
+    /// end of the stream); `WouldBlock` from a non-blocking reader passes
+    /// through as the error it is.
+    pub fn fill_from<R: Read>(&mut self, r: &mut R) -> io::Result<usize> {
+        if self.start == self.end {
+            self.start = 0;
+            self.end = 0;
+        }
+        if self.end == self.buf.len() {
+            if self.start > 0 {
+                self.compact();
+            } else {
+                let n = self.buf.len() * 2;
+                self.buf.resize(n, 0);
+            }
+        }
+        let n = r.read(&mut self.buf[self.end..])?;
+        self.end += n;
+        Ok(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(payload: &[u8]) -> Vec<u8> {
+        let mut f = Vec::new();
+        begin_frame(&mut f);
+        f.extend_from_slice(payload);
+        finish_frame(&mut f);
+        f
+    }
+
+    /// A reader that hands out its bytes in pieces of the given sizes.
+    struct Pieces {
+        data: Vec<u8>,
+        at: usize,
+        sizes: Vec<usize>,
+        k: usize,
+    }
+
+    impl Read for Pieces {
+        fn read(&mut self, out: &mut [u8]) -> io::Result<usize> {
+            if self.at == self.data.len() {
+                return Err(io::ErrorKind::WouldBlock.into());
+            }
+            let want = self.sizes[self.k % self.sizes.len()].max(1);
+            self.k += 1;
+            let n = want.min(out.len()).min(self.data.len() - self.at);
+            out[..n].copy_from_slice(&self.data[self.at..self.at + n]);
+            self.at += n;
+            Ok(n)
+        }
+    }
+
+    fn drain(fb: &mut FrameBuffer, r: &mut Pieces) -> Vec<Vec<u8>> {
+        let mut out = Vec::new();
+        loop {
+            while let Some(range) = fb.next_frame().expect("valid stream") {
+                out.push(fb.bytes(range).to_vec());
+            }
+            match fb.fill_from(r) {
+                Ok(0) => break,
+                Ok(_) => {}
+                Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                    while let Some(range) = fb.next_frame().expect("valid stream") {
+                        out.push(fb.bytes(range).to_vec());
+                    }
+                    break;
+                }
+                Err(e) => panic!("{e}"),
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn header_round_trip_matches_the_byte_layout() {
+        let bytes = encode_header(&[("topic", "/joint_states"), ("md5sum", "*")]);
+        // 4 + ("topic=/joint_states" 19 + 4) + ("md5sum=*" 8 + 4)
+        assert_eq!(bytes.len(), 4 + 23 + 12);
+        assert_eq!(&bytes[..4], &35u32.to_le_bytes());
+        assert_eq!(&bytes[4..8], &19u32.to_le_bytes());
+        assert_eq!(&bytes[8..27], b"topic=/joint_states");
+        let fields = read_header(&mut &bytes[..]).expect("decodes");
+        assert_eq!(fields["topic"], "/joint_states");
+        assert_eq!(fields["md5sum"], "*");
+        assert_eq!(fields.len(), 2);
+    }
+
+    #[test]
+    fn a_value_may_hold_equals_signs_and_newlines() {
+        let def = "Header header\nstring[] name\n# a=b";
+        let bytes = encode_header(&[("message_definition", def)]);
+        let fields = read_header(&mut &bytes[..]).expect("decodes");
+        assert_eq!(fields["message_definition"], def);
+    }
+
+    #[test]
+    fn bad_headers_are_errors_naming_the_fault() {
+        let huge = (MAX_FRAME as u32 + 1).to_le_bytes();
+        assert!(matches!(read_header(&mut &huge[..]), Err(WireError::HeaderTooLong(n)) if n == MAX_FRAME + 1));
+        // A field announcing more bytes than the body has.
+        let mut body = 50u32.to_le_bytes().to_vec();
+        body.extend_from_slice(b"topic=/x");
+        assert!(matches!(decode_header(&body), Err(WireError::FieldCutShort { wanted: 50, left: 8 })));
+        // Three stray bytes after a good field.
+        let mut body = 3u32.to_le_bytes().to_vec();
+        body.extend_from_slice(b"a=b");
+        body.extend_from_slice(&[1, 2, 3]);
+        assert!(matches!(decode_header(&body), Err(WireError::FieldCutShort { wanted: 4, left: 3 })));
+        let mut body = 5u32.to_le_bytes().to_vec();
+        body.extend_from_slice(b"noeq!");
+        assert!(matches!(decode_header(&body), Err(WireError::NoEquals(ref s)) if s == "noeq!"));
+        // The stream ends inside the header.
+        let cut = &encode_header(&[("topic", "/x")])[..6];
+        assert!(matches!(read_header(&mut &cut[..]), Err(WireError::Io(_))));
+    }
+
+    #[test]
+    fn messages_come_out_whole_however_the_bytes_are_split() {
+        let payloads: Vec<Vec<u8>> = (0..40).map(|i| (0..(i * 37 % 301)).map(|b| (b * 7 + i) as u8).collect()).collect();
+        let stream: Vec<u8> = payloads.iter().flat_map(|p| frame(p)).collect();
+        for sizes in [vec![1], vec![3, 1, 7], vec![4096], vec![5, 600, 2]] {
+            // A small buffer, so that it compacts and grows on the way.
+            let mut fb = FrameBuffer::new(16);
+            let mut r = Pieces { data: stream.clone(), at: 0, sizes: sizes.clone(), k: 0 };
+            let got = drain(&mut fb, &mut r);
+            assert_eq!(got, payloads, "split {sizes:?}");
+            assert_eq!(fb.pending(), 0);
+        }
+    }
+
+    #[test]
+    fn an_empty_message_is_a_message() {
+        let mut fb = FrameBuffer::new(8);
+        let mut r = Pieces { data: [frame(b""), frame(b"x")].concat(), at: 0, sizes: vec![100], k: 0 };
+        assert_eq!(drain(&mut fb, &mut r), vec![Vec::<u8>::new(), b"x".to_vec()]);
+    }
+
+    #[test]
+    fn a_huge_count_is_refused_before_allocating() {
+        let mut fb = FrameBuffer::new(64);
+        let mut bytes = 0xffff_fff0u32.to_le_bytes().to_vec();
+        bytes.extend_from_slice(b"junk");
+        let mut r = Pieces { data: bytes, at: 0, sizes: vec![100], k: 0 };
+        fb.fill_from(&mut r).expect("reads");
+        assert!(matches!(fb.next_frame(), Err(WireError::MessageTooLong(n)) if n == 0xffff_fff0));
+    }
+
+    #[test]
+    fn the_end_of_the_stream_reads_zero() {
+        let mut fb = FrameBuffer::new(8);
+        let mut empty: &[u8] = &[];
+        assert_eq!(fb.fill_from(&mut empty).expect("reads"), 0);
+        assert!(fb.next_frame().expect("nothing").is_none());
+    }
+}
