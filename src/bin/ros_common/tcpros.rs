@@ -305,13 +305,35 @@ fn connector<T: Message>(
 /// `uri` (its lane if it has one, else where `requestTopic` says) and
 /// exchanges the connection headers.
 fn connect<T: Message>(uri: &str, caller_id: &str, topic: &str) -> Result<TcpStream, String> {
-    let (host, port) = match lane_of(uri, topic) {
-        Some(lane) => lane,
-        None => request_topic(uri, caller_id, topic)?,
-    };
-    let addr =
-        (host.as_str(), port).to_socket_addrs().map_err(|e| format!("{host}:{port}: {e}"))?.next().ok_or_else(|| format!("{host}:{port}: no address"))?;
-    let mut stream = TcpStream::connect_timeout(&addr, Duration::from_secs(2)).map_err(|e| format!("{addr}: {e}"))?;
+    if let Some((host, port)) = lane_of(uri, topic) {
+        match open::<T>(&host, port, caller_id, topic) {
+            Ok(stream) => return Ok(stream),
+            // The standard way still works (say, a host name that resolves
+            // differently here).
+            Err(e) => {
+                rosrust::ros_warn!("{}: the lane of {} at {}:{} failed ({}); connecting through requestTopic", topic, uri, host, port, e);
+            }
+        }
+    }
+    let (host, port) = request_topic(uri, caller_id, topic)?;
+    open::<T>(&host, port, caller_id, topic)
+}
+
+/// Connects to a TCPROS server at `host:port` (each of its addresses in
+/// turn) and exchanges the connection headers.
+fn open<T: Message>(host: &str, port: u16, caller_id: &str, topic: &str) -> Result<TcpStream, String> {
+    let mut last = format!("{host}:{port}: no address");
+    let mut stream = None;
+    for addr in (host, port).to_socket_addrs().map_err(|e| format!("{host}:{port}: {e}"))? {
+        match TcpStream::connect_timeout(&addr, Duration::from_secs(2)) {
+            Ok(s) => {
+                stream = Some(s);
+                break;
+            }
+            Err(e) => last = format!("{addr}: {e}"),
+        }
+    }
+    let mut stream = stream.ok_or(last)?;
     stream.set_nodelay(true).map_err(|e| e.to_string())?;
     stream.set_read_timeout(Some(Duration::from_secs(2))).map_err(|e| e.to_string())?;
     let request = [
