@@ -133,3 +133,13 @@ fn a_run_stopped_for_divergence_is_reported_as_diverged() {
     assert!(m["steps"].as_u64().unwrap() < 5000);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn help_after_a_command_prints_the_usage() {
+    for args in [vec!["run", "--help"], vec!["dynamics", "-h"], vec!["list", "--help"], vec!["--help"]] {
+        let out = bin().args(&args).output().unwrap();
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains("USAGE") && text.contains("task_space_control run"), "{args:?}: {text}");
+    }
+}

@@ -11,6 +11,11 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let rest = &args[1..];
+    // `task_space_control run --help` and the like: the usage, not an error.
+    if rest.iter().any(|a| a == "--help" || a == "-h") {
+        print!("{}", cli::USAGE);
+        return ExitCode::SUCCESS;
+    }
     let result = match cmd.as_str() {
         "dynamics" => cli::DynamicsArgs::parse(rest).and_then(|a| cli::dynamics_report(&a)).map(|report| {
             println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
