@@ -7,9 +7,18 @@
 #   exercise | Rust ms | Python+Pinocchio ms | speed-up
 # The goal is a speed-up of at least 20.
 #
+# Then memory: the peak resident set (ru_maxrss) of one process running the
+# whole exercise, `task_space_control run EX --out DIR` (preset, run, CSV,
+# PNG plots, metrics) next to `locosim_replay.py --out DIR EX` (the Python
+# loop, CSV only), each in a fresh process, and what each costs just to
+# start (`task_space_control list`; the interpreter importing pinocchio and
+# numpy), as a second table:
+#   exercise | Rust MB | Python+Pinocchio MB | ratio
+#
 # Usage: scripts/bench_exercise.sh            (from anywhere)
 # Environment:
 #   SKIP_RUST=1       do not run cargo bench (reuse the criterion results already there)
+#   SKIP_MEMORY=1     skip the memory table
 #   PY_REPEAT=N       Python runs per exercise, the best is kept (default 5)
 #   PYTHON            interpreter with Pinocchio (pin==4.1.0); default python3
 #   CARGO_TARGET_DIR  honoured (default: <repo>/target)
@@ -87,4 +96,43 @@ for n in names:
     r, p = rust_ms(n), py_ms.get(n)
     ratio = f"{p / r:.1f}×" if r and p else "–"
     print(f"| {n} | {fmt(r)} | {fmt(p)} | {ratio} |")
+EOF
+
+# ---------------------------------------------------------------- memory
+[ "${SKIP_MEMORY:-0}" = 1 ] && exit 0
+CLI="$TARGET_DIR/release/task_space_control"
+if [ ! -x "$CLI" ]; then
+  echo ">> cargo build --release --bin task_space_control" >&2
+  (cd "$REPO" && CARGO_TARGET_DIR="$TARGET_DIR" cargo build --release --bin task_space_control >&2)
+fi
+MEMDIR="$(mktemp -d "${TMPDIR:-/tmp}/bench_memory.XXXXXX")"
+trap 'rm -rf "$MEMDIR"' EXIT
+# Peak RSS in kB of one command, in a fresh child of a fresh interpreter.
+peak_kb() {
+  "$PYTHON" -c 'import resource, subprocess, sys
+r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+if r.returncode:
+    sys.exit("failed (%d): %s" % (r.returncode, " ".join(sys.argv[1:])))
+print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)' "$@"
+}
+echo ">> peak RSS: $CLI run / locosim_replay.py --out" >&2
+{
+  echo "start $(peak_kb "$CLI" list) $(peak_kb "$PYTHON" -c 'import pinocchio, numpy')"
+  for ex in $EXERCISES; do
+    mkdir -p "$MEMDIR/rust" "$MEMDIR/py"
+    echo "$ex $(peak_kb "$CLI" run "$ex" --out "$MEMDIR/rust") $(peak_kb "$PYTHON" "$REPO/tests/fixtures/locosim_replay.py" --out "$MEMDIR/py" "$ex")"
+  done
+} >"$MEMDIR/rss.txt"
+"$PYTHON" - "$MEMDIR/rss.txt" <<'EOF'
+import sys
+print()
+print("Peak resident memory of one process (ru_maxrss), MB:")
+print()
+print("| exercise | Rust MB | Python+Pinocchio MB | ratio |")
+print("|---|---:|---:|---:|")
+for line in open(sys.argv[1]):
+    name, r, p = line.split()
+    r, p = int(r) / 1024, int(p) / 1024
+    label = "start-up only (`list` / `import pinocchio, numpy`)" if name == "start" else f"{name}, whole run"
+    print(f"| {label} | {r:.1f} | {p:.1f} | {r / p:.2f} |")
 EOF
