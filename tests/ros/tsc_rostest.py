@@ -1,7 +1,7 @@
 """Helpers shared by the rostest nodes of tests/ros (imported, not run).
 
 * Collector: keeps the messages of a topic (with their arrival times).
-* cli(): the `task_space_control` binary of the build under test.
+* binary(), cli(): a binary (node or CLI) of the build under test.
 * offline_run(): the offline runner's log of an exercise, as columns.
 * fk(): the controlled frame's position at q, from `task_space_control
   dynamics` (the library's forward kinematics).
@@ -72,16 +72,22 @@ def stamp_step(stamp, dt_ns=DT_NS):
     return ns // dt_ns if ns % dt_ns == 0 else None
 
 
-def cli():
-    """Path of the task_space_control binary built with the nodes."""
+def binary(name):
+    """Path of one of the package's binaries (the CLI or a node) from the
+    build under test."""
     for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
-        path = os.path.join(prefix, "lib", "task_space_control", "task_space_control")
+        path = os.path.join(prefix, "lib", "task_space_control", name)
         if prefix and os.access(path, os.X_OK):
             return path
-    found = shutil.which("task_space_control")
+    found = shutil.which(name)
     if found:
         return found
-    raise RuntimeError("task_space_control binary not found on CMAKE_PREFIX_PATH/lib/task_space_control or PATH")
+    raise RuntimeError("%s not found on CMAKE_PREFIX_PATH/lib/task_space_control or PATH" % name)
+
+
+def cli():
+    """Path of the task_space_control binary built with the nodes."""
+    return binary("task_space_control")
 
 
 def offline_run(exercise, sets=()):

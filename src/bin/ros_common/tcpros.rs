@@ -311,7 +311,7 @@ fn connect<T: Message>(uri: &str, caller_id: &str, topic: &str) -> Result<TcpStr
             // The standard way still works (say, a host name that resolves
             // differently here).
             Err(e) => {
-                rosrust::ros_warn!("{}: the lane of {} at {}:{} failed ({}); connecting through requestTopic", topic, uri, host, port, e);
+                rosrust::ros_warn_throttle!(10.0, "{}: the lane of {} at {}:{} failed ({}); connecting through requestTopic", topic, uri, host, port, e);
             }
         }
     }
