@@ -27,8 +27,80 @@ pub enum WireError {
     FieldCutShort { wanted: usize, left: usize },
     #[error("header field `{0}` has no `=`")]
     NoEquals(String),
+    #[error("{what} at byte {at}: {wanted} bytes announced, {left} left")]
+    Truncated { what: &'static str, at: usize, wanted: usize, left: usize },
+    #[error("{0} bytes left after the message's last field")]
+    Trailing(usize),
     #[error("{0}")]
     Io(#[from] io::Error),
+}
+
+/// Reads a serialised ROS message field by field, checking each count
+/// against the bytes left.
+struct Walk<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Walk<'_> {
+    fn take(&mut self, what: &'static str, n: usize) -> Result<&[u8], WireError> {
+        let left = self.bytes.len() - self.at;
+        if n > left {
+            return Err(WireError::Truncated { what, at: self.at, wanted: n, left });
+        }
+        let out = &self.bytes[self.at..self.at + n];
+        self.at += n;
+        Ok(out)
+    }
+
+    fn u32(&mut self, what: &'static str) -> Result<usize, WireError> {
+        let b = self.take(what, 4)?;
+        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    }
+
+    fn string(&mut self, what: &'static str) -> Result<(), WireError> {
+        let n = self.u32(what)?;
+        self.take(what, n).map(|_| ())
+    }
+
+    /// An array of `count` elements of `size` bytes each, the product
+    /// checked without overflow.
+    fn fixed_array(&mut self, what: &'static str, size: usize) -> Result<(), WireError> {
+        let count = self.u32(what)?;
+        let left = self.bytes.len() - self.at;
+        match count.checked_mul(size) {
+            Some(n) => self.take(what, n).map(|_| ()),
+            None => Err(WireError::Truncated { what, at: self.at, wanted: usize::MAX, left }),
+        }
+    }
+
+    fn end(&self) -> Result<(), WireError> {
+        match self.bytes.len() - self.at {
+            0 => Ok(()),
+            n => Err(WireError::Trailing(n)),
+        }
+    }
+}
+
+/// Checks that `payload` (a message without its byte count) is a whole
+/// sensor_msgs/JointState: every string and array count fits in the bytes
+/// that follow it, and nothing is left over. A decoder that trusts the
+/// counts (rosrust's reserves an array's capacity from its count) can then
+/// not be made to allocate more than the message's own size; a count of
+/// 4·10⁹ from a broken publisher would otherwise abort the process.
+pub fn check_joint_state(payload: &[u8]) -> Result<(), WireError> {
+    let mut w = Walk { bytes: payload, at: 0 };
+    w.take("header.seq", 4)?;
+    w.take("header.stamp", 8)?;
+    w.string("header.frame_id")?;
+    let names = w.u32("name")?;
+    for _ in 0..names {
+        w.string("name[i]")?;
+    }
+    w.fixed_array("position", 8)?;
+    w.fixed_array("velocity", 8)?;
+    w.fixed_array("effort", 8)?;
+    w.end()
 }
 
 /// A connection header with `fields`, ready to send.
@@ -307,6 +379,69 @@ mod tests {
         let mut r = Pieces { data: bytes, at: 0, sizes: vec![100], k: 0 };
         fb.fill_from(&mut r).expect("reads");
         assert!(matches!(fb.next_frame(), Err(WireError::MessageTooLong(n)) if n == 0xffff_fff0));
+    }
+
+    /// A sensor_msgs/JointState serialised by hand, as ROS 1 lays it out.
+    fn joint_state(frame_id: &str, names: &[&str], q: &[f64], v: &[f64], e: &[f64]) -> Vec<u8> {
+        let mut b = Vec::new();
+        b.extend_from_slice(&7u32.to_le_bytes()); // seq
+        b.extend_from_slice(&3u32.to_le_bytes()); // stamp.secs
+        b.extend_from_slice(&5_000_000u32.to_le_bytes()); // stamp.nsecs
+        let string = |b: &mut Vec<u8>, s: &str| {
+            b.extend_from_slice(&(s.len() as u32).to_le_bytes());
+            b.extend_from_slice(s.as_bytes());
+        };
+        string(&mut b, frame_id);
+        b.extend_from_slice(&(names.len() as u32).to_le_bytes());
+        for n in names {
+            string(&mut b, n);
+        }
+        for arr in [q, v, e] {
+            b.extend_from_slice(&(arr.len() as u32).to_le_bytes());
+            for x in arr {
+                b.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        b
+    }
+
+    #[test]
+    fn a_joint_state_checks_and_every_cut_of_it_is_refused() {
+        let names = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"];
+        let msg = joint_state("", &names, &[0.1, -1.0, 1.0], &[0.0; 3], &[]);
+        check_joint_state(&msg).expect("a whole JointState");
+        // 12 header + 4 frame_id + 4 + (4+18) + (4+19) + (4+11) + 4+24 + 4+24 + 4
+        assert_eq!(msg.len(), 12 + 4 + 4 + 22 + 23 + 15 + 28 + 28 + 4);
+        for cut in 0..msg.len() {
+            assert!(check_joint_state(&msg[..cut]).is_err(), "cut at {cut} passed");
+        }
+        let mut longer = msg.clone();
+        longer.push(0);
+        assert!(matches!(check_joint_state(&longer), Err(WireError::Trailing(1))));
+        // Empty arrays and a frame id are fine.
+        check_joint_state(&joint_state("world", &[], &[], &[], &[])).expect("empty JointState");
+    }
+
+    #[test]
+    fn huge_counts_in_a_joint_state_are_refused_by_name() {
+        let msg = joint_state("", &["a"], &[1.0], &[2.0], &[3.0]);
+        // Offsets of the counts: frame_id, name, name[0], position, velocity, effort.
+        let frame_id = 12;
+        let name = frame_id + 4;
+        let name0 = name + 4;
+        let position = name0 + 4 + 1;
+        let velocity = position + 4 + 8;
+        let effort = velocity + 4 + 8;
+        for (at, what) in
+            [(frame_id, "header.frame_id"), (name, "name[i]"), (name0, "name[i]"), (position, "position"), (velocity, "velocity"), (effort, "effort")]
+        {
+            let mut bad = msg.clone();
+            bad[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+            match check_joint_state(&bad) {
+                Err(WireError::Truncated { what: w, .. }) => assert_eq!(w, what, "count at {at}"),
+                other => panic!("count at {at}: {other:?}"),
+            }
+        }
     }
 
     #[test]

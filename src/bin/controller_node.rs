@@ -65,6 +65,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
+use task_space_control::tcpros_wire::check_joint_state;
 use rosrust_msg::geometry_msgs::{PoseStamped, Vector3Stamped};
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
@@ -310,7 +311,7 @@ fn standalone(model: Model) -> Result<(), String> {
 
     // The states are read in this thread (the lockstep hot path); the
     // targets come through rosrust.
-    let mut states = DirectSubscriber::<JointState>::new("/joint_states")?;
+    let mut states = DirectSubscriber::<JointState>::new("/joint_states", check_joint_state)?;
     let spin = option_spin(&reconf.params, NODE);
     let (tx, targets) = mpsc::channel::<PoseStamped>();
     let _targets = rosrust::subscribe("~target", 10, move |m: PoseStamped| {

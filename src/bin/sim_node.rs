@@ -68,6 +68,7 @@ use std::time::{Duration, Instant};
 
 use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
+use task_space_control::tcpros_wire::check_joint_state;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use task_space_control::interface::{CycleStats, JointCommand, StepClock};
@@ -468,7 +469,7 @@ fn run() -> Result<(), String> {
     let joint_states = DirectPublisher::<Exact<JointState>>::new("/joint_states", 1000)?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
-    let mut commands = Commands::new("/command")?;
+    let mut commands = Commands::new("/command", check_joint_state)?;
     let (_wrench_sub, force) = subscribe_wrench(NODE)?;
 
     let n = model.nv;

@@ -44,7 +44,10 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use rosrust::Message;
-use task_space_control::tcpros_wire::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer};
+use task_space_control::tcpros_wire::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer, WireError};
+
+/// What a message's bytes must pass before they are decoded.
+pub type Check = fn(&[u8]) -> Result<(), WireError>;
 
 /// How often the connector asks the master for publishers while none is
 /// connected, and once one is.
@@ -86,6 +89,7 @@ pub struct DirectSubscriber<T: Message> {
     stop: Arc<AtomicBool>,
     connector: Option<std::thread::JoinHandle<()>>,
     fds: Vec<libc::pollfd>,
+    check: Check,
     /// Messages that did not decode (skipped).
     pub bad_messages: u64,
     _msg: PhantomData<fn() -> T>,
@@ -93,8 +97,10 @@ pub struct DirectSubscriber<T: Message> {
 
 impl<T: Message> DirectSubscriber<T> {
     /// Subscribes to `topic` (an absolute name; command-line remappings
-    /// apply) and starts looking for its publishers.
-    pub fn new(topic: &str) -> Result<Self, String> {
+    /// apply) and starts looking for its publishers. Each message must
+    /// pass `check` (the message's bytes, without their count) before it is
+    /// decoded (`task_space_control::tcpros_wire::check_joint_state`).
+    pub fn new(topic: &str, check: Check) -> Result<Self, String> {
         let topic = resolve(topic);
         let master_uri = rosrust::api::resolve::master();
         let caller_id = rosrust::name();
@@ -113,7 +119,18 @@ impl<T: Message> DirectSubscriber<T> {
                 .spawn(move || connector::<T>(master, name, caller_id, first, tx, connected, stop))
                 .map_err(|e| format!("{topic}: cannot start the connector thread: {e}"))?
         };
-        Ok(Self { topic, links: Vec::new(), new_links, connected, stop, connector: Some(connector), fds: Vec::new(), bad_messages: 0, _msg: PhantomData })
+        Ok(Self {
+            topic,
+            links: Vec::new(),
+            new_links,
+            connected,
+            stop,
+            connector: Some(connector),
+            fds: Vec::new(),
+            check,
+            bad_messages: 0,
+            _msg: PhantomData,
+        })
     }
 
     /// The topic's resolved name.
@@ -146,7 +163,10 @@ impl<T: Message> DirectSubscriber<T> {
         let mut i = 0;
         while i < self.links.len() {
             match self.links[i].frames.next_frame() {
-                Ok(Some(range)) => match T::decode(self.links[i].frames.bytes(range)) {
+                Ok(Some(range)) => match (self.check)(self.links[i].frames.bytes(range.clone()))
+                    .map_err(|e| e.to_string())
+                    .and_then(|()| T::decode(self.links[i].frames.bytes(range)).map_err(|e| e.to_string()))
+                {
                     Ok(m) => return Some(m),
                     Err(e) => {
                         self.bad_messages += 1;
