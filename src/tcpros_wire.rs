@@ -82,6 +82,29 @@ impl Walk<'_> {
     }
 }
 
+/// A std_msgs/Header followed by exactly `body` bytes of fixed-size
+/// fields, the shape of every stamped geometry message.
+fn check_stamped(payload: &[u8], body: usize, what: &'static str) -> Result<(), WireError> {
+    let mut w = Walk { bytes: payload, at: 0 };
+    w.take("header.seq", 4)?;
+    w.take("header.stamp", 8)?;
+    w.string("header.frame_id")?;
+    w.take(what, body)?;
+    w.end()
+}
+
+/// Checks a whole geometry_msgs/WrenchStamped (header, then force and
+/// torque: six float64).
+pub fn check_wrench_stamped(payload: &[u8]) -> Result<(), WireError> {
+    check_stamped(payload, 6 * 8, "wrench")
+}
+
+/// Checks a whole geometry_msgs/PoseStamped (header, then position and
+/// orientation: seven float64).
+pub fn check_pose_stamped(payload: &[u8]) -> Result<(), WireError> {
+    check_stamped(payload, 7 * 8, "pose")
+}
+
 /// Checks that `payload` (a message without its byte count) is a whole
 /// sensor_msgs/JointState: every string and array count fits in the bytes
 /// that follow it, and nothing is left over. A decoder that trusts the
@@ -442,6 +465,33 @@ mod tests {
                 other => panic!("count at {at}: {other:?}"),
             }
         }
+    }
+
+    fn stamped(frame_id: &[u8], body: &[f64]) -> Vec<u8> {
+        let mut b = vec![0u8; 12];
+        b.extend_from_slice(&(frame_id.len() as u32).to_le_bytes());
+        b.extend_from_slice(frame_id);
+        for x in body {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+        b
+    }
+
+    #[test]
+    fn stamped_geometry_messages_check_their_exact_size() {
+        let wrench = stamped(b"world", &[0.0, 0.0, 200.0, 0.0, 0.0, 0.0]);
+        check_wrench_stamped(&wrench).expect("a whole WrenchStamped");
+        let pose = stamped(b"", &[0.5, 0.1, 0.4, 0.0, 0.0, 0.0, 1.0]);
+        check_pose_stamped(&pose).expect("a whole PoseStamped");
+        // The one is not the other: 48 against 56 bytes after the header.
+        assert!(matches!(check_pose_stamped(&wrench), Err(WireError::Truncated { what: "pose", .. })));
+        assert!(matches!(check_wrench_stamped(&pose), Err(WireError::Trailing(8))));
+        for cut in 0..wrench.len() {
+            assert!(check_wrench_stamped(&wrench[..cut]).is_err(), "cut at {cut} passed");
+        }
+        let mut huge = wrench.clone();
+        huge[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(matches!(check_wrench_stamped(&huge), Err(WireError::Truncated { what: "header.frame_id", .. })));
     }
 
     #[test]

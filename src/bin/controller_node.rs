@@ -59,13 +59,12 @@ mod ros_common;
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
-use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
-use task_space_control::tcpros_wire::check_joint_state;
+use task_space_control::tcpros_wire::{check_joint_state, check_pose_stamped};
 use rosrust_msg::geometry_msgs::{PoseStamped, Vector3Stamped};
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
@@ -309,15 +308,10 @@ fn standalone(model: Model) -> Result<(), String> {
     rosrust::ros_info!("{}: running {} (exercise {})", NODE, ep.session.controller_name(), ep.session.config.exercise);
     out.status("started", 0.0, &ep.session, "");
 
-    // The states are read in this thread (the lockstep hot path); the
-    // targets come through rosrust.
+    // Read in this thread, each message checked before it is decoded.
     let mut states = DirectSubscriber::<JointState>::new("/joint_states", check_joint_state)?;
+    let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
     let spin = option_spin(&reconf.params, NODE);
-    let (tx, targets) = mpsc::channel::<PoseStamped>();
-    let _targets = rosrust::subscribe("~target", 10, move |m: PoseStamped| {
-        let _ = tx.send(m);
-    })
-    .map_err(|e| format!("cannot subscribe to ~target: {e}"))?;
 
     while rosrust::is_ok() {
         if let Some(msg) = states.recv(spin, Duration::from_millis(20)) {
@@ -337,7 +331,7 @@ fn standalone(model: Model) -> Result<(), String> {
                 }
             }
         }
-        while let Ok(msg) = targets.try_recv() {
+        while let Some(msg) = targets.try_recv() {
             let (t, d) = (ep.time(), reconf.target_duration());
             handle_target(&msg, &mut ep.session, t, d);
         }
@@ -381,12 +375,8 @@ fn in_process(model: Model) -> Result<(), String> {
     let joint_states = rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
-    let (_wrench_sub, force) = subscribe_wrench(NODE)?;
-    let (tx, rx) = mpsc::channel::<PoseStamped>();
-    let _targets = rosrust::subscribe("~target", 10, move |m: PoseStamped| {
-        let _ = tx.send(m);
-    })
-    .map_err(|e| format!("cannot subscribe to ~target: {e}"))?;
+    let mut wrench = WrenchInput::new(NODE)?;
+    let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
 
     let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
     if joint_states.subscriber_count() < min_subscribers {
@@ -413,11 +403,11 @@ fn in_process(model: Model) -> Result<(), String> {
             break;
         }
         let t = exp.state.t;
-        while let Ok(m) = rx.try_recv() {
+        while let Some(m) = targets.try_recv() {
             let d = reconf.target_duration();
             handle_target(&m, &mut exp.session, t, d);
         }
-        if let Some(f) = take_force(&force) {
+        if let Some(f) = wrench.take() {
             match exp.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, t);

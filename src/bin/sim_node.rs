@@ -189,7 +189,7 @@ struct Sim {
     joint_states: DirectPublisher<Exact<JointState>>,
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
-    force: PendingForce,
+    wrench: WrenchInput,
     bench: Option<Bench>,
 }
 
@@ -222,7 +222,7 @@ impl Sim {
 
     /// A force from `/wrench`, if one arrived.
     fn take_wrench(&mut self) {
-        if let Some(f) = take_force(&self.force) {
+        if let Some(f) = self.wrench.take() {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
@@ -470,7 +470,7 @@ fn run() -> Result<(), String> {
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
     let mut commands = Commands::new("/command", check_joint_state)?;
-    let (_wrench_sub, force) = subscribe_wrench(NODE)?;
+    let wrench = WrenchInput::new(NODE)?;
 
     let n = model.nv;
     let names = model.joint_names().to_vec();
@@ -487,7 +487,7 @@ fn run() -> Result<(), String> {
         joint_states,
         clock_pub,
         arrow,
-        force,
+        wrench,
         bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
     };
     let result = match opts.mode {

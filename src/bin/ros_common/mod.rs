@@ -9,7 +9,6 @@ pub mod tcpros;
 
 use std::collections::BTreeMap;
 use std::io;
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use nalgebra::Vector3;
@@ -217,33 +216,38 @@ impl Every {
     }
 }
 
-/// A live external force from `/wrench` (geometry_msgs/WrenchStamped, the
-/// force part, world frame): the latest accepted force, taken once.
-pub type PendingForce = Arc<Mutex<Option<[f64; 3]>>>;
-
-/// Subscribes to `/wrench`. Frames other than "" and `world`, and
-/// non-finite forces, are refused with a throttled warning.
-pub fn subscribe_wrench(node: &'static str) -> Result<(rosrust::Subscriber, PendingForce), String> {
-    let pending: PendingForce = Arc::new(Mutex::new(None));
-    let slot = Arc::clone(&pending);
-    let sub = rosrust::subscribe("/wrench", 10, move |w: WrenchStamped| {
-        let f = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z];
-        let frame = w.header.frame_id.trim_start_matches('/');
-        if !(frame.is_empty() || frame == MARKER_FRAME) {
-            rosrust::ros_warn_throttle!(1.0, "{}: /wrench in frame `{}` refused: give the force in `world`", node, frame);
-        } else if f.iter().any(|x| !x.is_finite()) {
-            rosrust::ros_warn_throttle!(1.0, "{}: /wrench force {:?} is not finite; refused", node, f);
-        } else if let Ok(mut s) = slot.lock() {
-            *s = Some(f);
-        }
-    })
-    .map_err(|e| format!("cannot subscribe to /wrench: {e}"))?;
-    Ok((sub, pending))
+/// `/wrench` (geometry_msgs/WrenchStamped, the force part, world frame),
+/// read in the loop's own thread: the latest acceptable force since the
+/// last [`take`](Self::take). Frames other than "" and `world`, and
+/// non-finite forces, are refused with a throttled warning; so is a message
+/// whose bytes are not a whole WrenchStamped.
+pub struct WrenchInput {
+    sub: tcpros::DirectSubscriber<WrenchStamped>,
+    node: &'static str,
 }
 
-/// Takes the force that arrived since the last call.
-pub fn take_force(pending: &PendingForce) -> Option<[f64; 3]> {
-    pending.lock().ok().and_then(|mut s| s.take())
+impl WrenchInput {
+    /// Subscribes to `/wrench`.
+    pub fn new(node: &'static str) -> Result<Self, String> {
+        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", task_space_control::tcpros_wire::check_wrench_stamped)?, node })
+    }
+
+    /// The force that arrived since the last call, if any (the latest).
+    pub fn take(&mut self) -> Option<[f64; 3]> {
+        let mut latest = None;
+        while let Some(w) = self.sub.try_recv() {
+            let f = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z];
+            let frame = w.header.frame_id.trim_start_matches('/');
+            if !(frame.is_empty() || frame == MARKER_FRAME) {
+                rosrust::ros_warn_throttle!(1.0, "{}: /wrench in frame `{}` refused: give the force in `world`", self.node, frame);
+            } else if f.iter().any(|x| !x.is_finite()) {
+                rosrust::ros_warn_throttle!(1.0, "{}: /wrench force {:?} is not finite; refused", self.node, f);
+            } else {
+                latest = Some(f);
+            }
+        }
+        latest
+    }
 }
 
 /// `/arrow`: the external force as a green arrow at the display rate,

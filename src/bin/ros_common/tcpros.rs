@@ -30,8 +30,12 @@
 //! connects the standard way, through `requestTopic`. The bytes on a lane
 //! are TCPROS: the same connection headers, the same framed messages.
 //!
-//! Only the hot topics of the lockstep loop use them (`/joint_states` and
-//! `/command`); everything else goes through rosrust.
+//! The nodes publish the hot topics of the lockstep loop (`/joint_states`,
+//! `/command`) with `DirectPublisher`, and take every topic they subscribe
+//! to (those two, `/wrench`, `~target`) with `DirectSubscriber`, each
+//! message checked against its own length before it is decoded
+//! (`task_space_control::tcpros_wire`); the rest they publish through
+//! rosrust.
 
 use std::collections::{BTreeSet, HashMap};
 use std::io::{self, Write};
@@ -596,12 +600,16 @@ fn header_bytes(fields: &[(&str, String)]) -> Vec<u8> {
 }
 
 /// `name` after the node's command-line remappings (`from:=to`), made
-/// absolute in the node's namespace.
+/// absolute: `/x` stays, `~x` is under the node's name, `x` under its
+/// namespace.
 fn resolve(name: &str) -> String {
     let ns = rosrust::api::resolve::namespace();
+    let node = rosrust::name();
     let absolute = |n: &str| -> String {
         if n.starts_with('/') {
             n.to_string()
+        } else if let Some(private) = n.strip_prefix('~') {
+            format!("{}/{}", node.trim_end_matches('/'), private.trim_start_matches('/'))
         } else {
             format!("{}/{}", ns.trim_end_matches('/'), n)
         }
