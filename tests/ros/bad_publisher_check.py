@@ -29,30 +29,12 @@ import rospy
 import rostest
 from sensor_msgs.msg import JointState
 
-from tsc_rostest import JOINT_NAMES, Collector
+from tsc_rostest import JOINT_NAMES, Collector, read_exact, tcpros_header
 
 PKG = "task_space_control"
 CALLER = "/broken_joint_state_publisher"
 Q = [0.05, -0.95, 1.1, 0.45, 0.1, 0.55]
 V = [0.0] * 6
-
-
-def header(fields):
-    body = b""
-    for k, v in fields.items():
-        e = ("%s=%s" % (k, v)).encode()
-        body += struct.pack("<I", len(e)) + e
-    return struct.pack("<I", len(body)) + body
-
-
-def read_exact(sock, n):
-    data = b""
-    while len(data) < n:
-        chunk = sock.recv(n - len(data))
-        if not chunk:
-            raise EOFError("closed")
-        data += chunk
-    return data
 
 
 def serialized(stamp):
@@ -122,7 +104,7 @@ class BadPublisher:
     def handle(self, conn):
         (n,) = struct.unpack("<I", read_exact(conn, 4))
         read_exact(conn, n)
-        conn.sendall(header({
+        conn.sendall(tcpros_header({
             "callerid": CALLER,
             "topic": "/joint_states",
             "md5sum": JointState._md5sum,

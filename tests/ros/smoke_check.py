@@ -22,7 +22,6 @@ Private params: ~messages (how many messages of each topic to wait for,
 default 20), ~timeout (seconds per topic, default 20), ~check_launch
 (default false).
 """
-import io
 import math
 import socket
 import struct
@@ -36,7 +35,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from tf2_msgs.msg import TFMessage
 
-from tsc_rostest import JOINT_NAMES
+from tsc_rostest import JOINT_NAMES, read_exact, read_tcpros_header, tcpros_header
 
 PKG = "task_space_control"
 
@@ -63,38 +62,6 @@ class Collector:
         self.sub.unregister()
         with self.lock:
             return list(self.msgs)
-
-
-def tcpros_header(fields):
-    """A TCPROS connection header: length-prefixed key=value fields, the
-    whole length-prefixed (little endian u32)."""
-    body = b""
-    for k, v in fields.items():
-        e = ("%s=%s" % (k, v)).encode()
-        body += struct.pack("<I", len(e)) + e
-    return struct.pack("<I", len(body)) + body
-
-
-def read_exact(sock, n):
-    data = b""
-    while len(data) < n:
-        chunk = sock.recv(n - len(data))
-        if not chunk:
-            raise EOFError("connection closed after %d of %d bytes" % (len(data), n))
-        data += chunk
-    return data
-
-
-def read_header(sock):
-    (n,) = struct.unpack("<I", read_exact(sock, 4))
-    body = read_exact(sock, n)
-    fields, i = {}, 0
-    while i < n:
-        (m,) = struct.unpack("<I", body[i:i + 4])
-        k, _, v = body[i + 4:i + 4 + m].decode().partition("=")
-        fields[k] = v
-        i += 4 + m
-    return fields
 
 
 class TransportChecks:
@@ -133,7 +100,7 @@ class TransportChecks:
         sock = socket.create_connection((host, port), timeout=10.0)
         try:
             sock.sendall(self.request())
-            reply = read_header(sock)
+            reply = read_tcpros_header(sock)
             self.assertNotIn("error", reply)
             self.assertEqual(reply["md5sum"], JointState._md5sum)
             self.assertEqual(reply["type"], JointState._type)
@@ -155,7 +122,7 @@ class TransportChecks:
         sock = socket.create_connection((host, port), timeout=10.0)
         try:
             sock.sendall(self.request(md5="0123456789abcdef0123456789abcdef"))
-            reply = read_header(sock)
+            reply = read_tcpros_header(sock)
             self.assertIn("error", reply)
             self.assertIn("md5sum", reply["error"])
         finally:

@@ -7,11 +7,14 @@
   dynamics` (the library's forward kinematics).
 * stamp_step(): the simulation step a stamp stands for (stamps are
   step * dt in whole nanoseconds).
+* tcpros_header(), read_tcpros_header(), read_exact(): TCPROS on a raw
+  socket, written from the protocol, for the transport tests.
 """
 import csv
 import json
 import os
 import shutil
+import struct
 import subprocess
 import tempfile
 import threading
@@ -125,3 +128,37 @@ def rms(values):
 
 def norm(v):
     return sum(x * x for x in v) ** 0.5
+
+
+def tcpros_header(fields):
+    """A TCPROS connection header: length-prefixed key=value fields, the
+    whole length-prefixed (little endian u32)."""
+    body = b""
+    for k, v in fields.items():
+        e = ("%s=%s" % (k, v)).encode()
+        body += struct.pack("<I", len(e)) + e
+    return struct.pack("<I", len(body)) + body
+
+
+def read_exact(sock, n):
+    """Exactly n bytes from `sock` (EOFError if it closes first)."""
+    data = b""
+    while len(data) < n:
+        chunk = sock.recv(n - len(data))
+        if not chunk:
+            raise EOFError("connection closed after %d of %d bytes" % (len(data), n))
+        data += chunk
+    return data
+
+
+def read_tcpros_header(sock):
+    """Reads one TCPROS connection header from `sock`: {key: value}."""
+    (n,) = struct.unpack("<I", read_exact(sock, 4))
+    body = read_exact(sock, n)
+    fields, i = {}, 0
+    while i < n:
+        (m,) = struct.unpack("<I", body[i:i + 4])
+        k, _, v = body[i + 4:i + 4 + m].decode().partition("=")
+        fields[k] = v
+        i += 4 + m
+    return fields
