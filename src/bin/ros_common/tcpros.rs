@@ -94,8 +94,6 @@ pub struct DirectSubscriber<T: Message> {
     connector: Option<std::thread::JoinHandle<()>>,
     fds: Vec<libc::pollfd>,
     check: Check,
-    /// Messages that did not decode (skipped).
-    pub bad_messages: u64,
     _msg: PhantomData<fn() -> T>,
 }
 
@@ -132,14 +130,8 @@ impl<T: Message> DirectSubscriber<T> {
             connector: Some(connector),
             fds: Vec::new(),
             check,
-            bad_messages: 0,
             _msg: PhantomData,
         })
-    }
-
-    /// The topic's resolved name.
-    pub fn topic(&self) -> &str {
-        &self.topic
     }
 
     /// How many publishers are connected.
@@ -173,7 +165,6 @@ impl<T: Message> DirectSubscriber<T> {
                 {
                     Ok(m) => return Some(m),
                     Err(e) => {
-                        self.bad_messages += 1;
                         rosrust::ros_warn_throttle!(1.0, "{}: a message from {} does not decode: {}", self.topic, self.links[i].uri, e);
                         continue;
                     }
