@@ -88,7 +88,7 @@ pub fn run(args: &RunArgs) -> Result<Vec<Report>> {
         });
         let sim_time = started.elapsed();
         let dir = args.out.join(&name);
-        let report = write_report(&log, &name, &title, orientation, outcome.diverged.as_deref(), &dir)?;
+        let report = write_report(&log, &name, &title, orientation, &outcome, &dir)?;
         if !args.quiet {
             eprintln!(
                 "\r[{}/{}] {name}: {} steps in {:.0} ms{} -> {}",

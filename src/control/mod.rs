@@ -7,6 +7,10 @@
 //! [`Controller::compute`]d every tick into a caller's torque buffer,
 //! without allocating.
 //!
+//! [`TorqueLimited`] wraps any controller with torque saturation and a
+//! rate limit ([`limits`]); [`JointLimitMonitor`] counts the states beyond
+//! the URDF's position and velocity limits.
+//!
 //! Every tick the caller updates one [`TaskState`] (pose, twist, J, J̇q̇, M,
 //! h, g of the controlled frame) and passes it with the [`TaskReference`].
 //!
@@ -30,6 +34,7 @@ mod config;
 mod id_6d;
 mod ik_joint_pd;
 mod laws;
+pub mod limits;
 pub mod linalg;
 mod pd_6d;
 mod task;
@@ -41,6 +46,7 @@ pub use config::{ControllerConfig, ControllerKind, Gains, NullSpace, PseudoInver
 pub use id_6d::Id6d;
 pub use ik_joint_pd::IkJointPd;
 pub use pd_6d::{OrientationErrorKind, Pd6d};
+pub use limits::{JointLimitMonitor, JointLimitStats, JointLimitTick, LimitTick, LimitsConfig, TorqueLimitStats, TorqueLimited, TorqueLimiter, TorqueLimits};
 pub use task::TaskState;
 
 use crate::error::Result;

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::cli::parse_vector;
-use crate::control::{ControllerConfig, ControllerKind, NullSpace, PseudoInverseKind};
+use crate::control::{ControllerConfig, ControllerKind, LimitsConfig, NullSpace, PseudoInverseKind};
 use crate::error::{Error, Result};
 use crate::sim::SimConfig;
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
@@ -42,9 +42,14 @@ pub struct ExperimentConfig {
     /// The controlled frame.
     #[serde(default = "ee_link")]
     pub frame: String,
-    /// Simulator settings (dt, external force, torque limits).
+    /// Simulator settings (dt, external force, the arm's actuator
+    /// saturation `torque_limits`).
     #[serde(default)]
     pub sim: SimConfig,
+    /// The limits on the controller's output (torque saturation and rate
+    /// limit); default off, the lab's behaviour.
+    #[serde(default)]
+    pub limits: LimitsConfig,
 }
 
 fn hold() -> OrientationReferenceConfig {
@@ -110,6 +115,7 @@ impl ExperimentConfig {
         self.position.validate()?;
         self.orientation.validate()?;
         self.sim.validate()?;
+        self.limits.validate(nv)?;
         if self.q0.len() != nv || self.q0.iter().any(|x| !x.is_finite()) {
             return Err(Error::Config(format!("`q0` = {:?} must have {nv} finite entries", self.q0)));
         }
@@ -173,13 +179,12 @@ impl ExperimentConfig {
                 self.sim.ext_force = [f[0], f[1], f[2]];
             }
             "ext_force_start" => self.sim.ext_force_start = scalar()?,
+            // The controller's limits and the arm's actuators alike.
             "torque_limits" => {
-                self.sim.torque_limits = match value {
-                    "true" | "1" => true,
-                    "false" | "0" => false,
-                    _ => return Err(Error::Config(format!("`torque_limits` takes true or false, got `{value}`"))),
-                }
+                self.limits.set_value(name, value)?;
+                self.sim.torque_limits = self.limits.torque_limits.clone();
             }
+            "torque_rate_limit" => self.limits.set_value(name, value)?,
             "controller" => self.controller.kind = ControllerKind::from_name(value)?,
             "pseudo_inverse" => {
                 self.controller.pseudo_inverse = match value {
@@ -198,7 +203,7 @@ impl ExperimentConfig {
             "frame" => self.frame = value.to_string(),
             _ => {
                 return Err(Error::Config(format!(
-                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits controller pseudo_inverse null_space frame)"
+                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits torque_rate_limit controller pseudo_inverse null_space frame)"
                 )))
             }
         }

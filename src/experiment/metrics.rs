@@ -6,7 +6,9 @@
 //! by default) — for the position error `x_des − x` (columns `x, y, z`,
 //! `x_des, y_des, z_des`) and for the orientation error (columns
 //! `eo_x, eo_y, eo_z`, already an error). Also the maximum |τ| per joint
-//! (columns `tau1..tauN`) and overall, and whether the run diverged.
+//! (columns `tau1..tauN`) and overall, and whether the run diverged; and,
+//! from the run itself ([`LimitMetrics`], the `limits` object), how the law
+//! compares with the arm's torque, position and velocity limits.
 //!
 //! Averages are over samples (the runner logs at a fixed step).
 
@@ -15,6 +17,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::log::LogBuffer;
+use crate::control::{JointLimitStats, TorqueLimitStats, TorqueLimits};
 use crate::error::Error;
 
 /// A run has diverged when the end-effector is farther than this from the
@@ -100,6 +103,35 @@ pub struct Metrics {
     pub diverged: bool,
     /// Why the run is considered diverged (first cause found), if it is.
     pub divergence_reason: Option<String>,
+    /// The run against the arm's limits (the runner fills it; a log alone
+    /// does not say it).
+    #[serde(default)]
+    pub limits: Option<LimitMetrics>,
+}
+
+/// A run against the arm's limits: the torque limits the controller's
+/// output went through, what they did, and how far τ_raw, q and q̇ went
+/// beyond the URDF's effort, position and velocity limits (counted whether
+/// limits were applied or not). Per joint, joint 1 first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LimitMetrics {
+    /// The saturation the controller's output went through.
+    pub torque_limits: TorqueLimits,
+    /// Its rate limit (N·m/s), if any.
+    pub torque_rate_limit: Option<f64>,
+    /// The URDF efforts τ_raw is compared with (null: none).
+    #[serde(deserialize_with = "vec_inf_if_null")]
+    pub effort_limit: Vec<f64>,
+    /// Steps saturated, steps over the URDF effort, worst |τ_raw|/effort,
+    /// rate-limited steps.
+    pub torque: TorqueLimitStats,
+    /// Steps beyond the URDF position and velocity limits and the worst
+    /// excess.
+    pub joints: JointLimitStats,
+}
+
+fn vec_inf_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    Ok(Vec::<Option<f64>>::deserialize(d)?.into_iter().map(|v| v.unwrap_or(f64::INFINITY)).collect())
 }
 
 fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
@@ -250,6 +282,7 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
         max_abs_torque_overall,
         diverged: divergence_reason.is_some(),
         divergence_reason,
+        limits: None,
     })
 }
 

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use super::log::LogBuffer;
 use super::metrics::{compute_default, Metrics};
+use super::runner::RunOutcome;
 use super::plot::{joint_figure, save_png, xyz_figure, Figure, Panel, Trace, TraceStyle};
 use crate::error::{Error, Result};
 
@@ -34,16 +35,18 @@ fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
 }
 
-/// Writes log, plots and metrics for one run into `dir`. `stopped` is why
-/// the runner stopped the run early (it then counts as diverged).
-pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: bool, stopped: Option<&str>, dir: &Path) -> Result<Report> {
+/// Writes log, plots and metrics for one run into `dir`. `outcome` is how
+/// the runner ended it: why it stopped early, if it did (it then counts as
+/// diverged), and the run against the arm's limits.
+pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: bool, outcome: &RunOutcome, dir: &Path) -> Result<Report> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
     log.save_csv(&dir.join("log.csv"))?;
     let mut metrics = compute_default(log)?;
-    if let Some(why) = stopped {
+    if let Some(why) = &outcome.diverged {
         metrics.diverged = true;
         metrics.divergence_reason = Some(format!("run stopped at {why}"));
     }
+    metrics.limits = Some(outcome.limits.clone());
     metrics.save_json(&dir.join("metrics.json"))?;
     let t = col(log, "t")?;
     let n = log.header().iter().filter(|h| h.starts_with("tau")).count();

@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 
 use super::config::ExperimentConfig;
 use super::log::{lab_log_header, LogBuffer};
+use super::metrics::LimitMetrics;
 use super::session::ControlSession;
 use crate::control::{TaskReference, TaskState};
 use crate::error::{Error, Result};
@@ -38,6 +39,8 @@ pub struct RunOutcome {
     pub steps: usize,
     /// Why it stopped early, if it diverged.
     pub diverged: Option<String>,
+    /// The run against the arm's limits (for `metrics.json`).
+    pub limits: LimitMetrics,
 }
 
 impl Experiment {
@@ -104,9 +107,22 @@ impl Experiment {
         let old = self.session.config.sim.clone();
         self.session.reconfigure(config)?;
         if self.session.config.sim != old {
-            self.sim.config = self.session.config.sim.clone();
+            self.sim.set_config(&self.session.model, self.session.config.sim.clone())?;
         }
         Ok(())
+    }
+
+    /// The run so far against the arm's limits: the controller's torque
+    /// limiter and the URDF position and velocity monitor.
+    pub fn limit_metrics(&self) -> LimitMetrics {
+        let l = self.session.torque_limiter();
+        LimitMetrics {
+            torque_limits: l.config().torque_limits.clone(),
+            torque_rate_limit: l.config().torque_rate_limit,
+            effort_limit: l.effort_limits().to_vec(),
+            torque: l.stats().clone(),
+            joints: self.session.joint_limits().stats().clone(),
+        }
     }
 
     fn fill_row(&mut self) {
@@ -158,7 +174,7 @@ impl Experiment {
                 progress(done, total);
             }
         }
-        RunOutcome { steps: done, diverged: self.diverged.clone() }
+        RunOutcome { steps: done, diverged: self.diverged.clone(), limits: self.limit_metrics() }
     }
 }
 

@@ -6,11 +6,17 @@
 //! between two ticks: the new controller is built and started from the
 //! current state first, and only if that succeeds does it replace the
 //! running one (bumpless, and a bad setting leaves the old one running).
+//!
+//! The law's output always goes through a [`TorqueLimiter`] (the config's
+//! `limits`: off by default, so it only measures τ against the URDF
+//! efforts) and every measured state through a [`JointLimitMonitor`]; a
+//! node reads both for its status ([`ControlSession::torque_limiter`],
+//! [`ControlSession::joint_limits`]).
 
 use nalgebra::{DVector, Matrix3, Vector3};
 
 use super::config::ExperimentConfig;
-use crate::control::{Controller, TaskReference, TaskState};
+use crate::control::{Controller, JointLimitMonitor, TaskReference, TaskState, TorqueLimited, TorqueLimiter};
 use crate::error::Result;
 use crate::model::Model;
 use crate::trajectory::{OrientationReference, PositionReference, SmoothTarget};
@@ -23,7 +29,8 @@ pub struct ControlSession {
     pub config: ExperimentConfig,
     /// The controlled frame's state at the last tick.
     pub task: TaskState,
-    controller: Box<dyn Controller>,
+    controller: TorqueLimited,
+    monitor: JointLimitMonitor,
     position: Box<dyn PositionReference>,
     orientation: Box<dyn OrientationReference>,
     target: Option<SmoothTarget>,
@@ -46,10 +53,12 @@ impl ControlSession {
         let (p0, R0) = (task.p, task.R);
         let position = config.position.build(p0)?;
         let orientation = config.orientation.build(R0)?;
-        let mut controller = config.controller.build(&model, &config.q0)?;
+        let limiter = TorqueLimiter::new(&model, &config.limits, config.sim.dt)?;
+        let mut controller = TorqueLimited::new(config.controller.build(&model, &config.q0)?, limiter);
         controller.start(&model, &task)?;
+        let monitor = JointLimitMonitor::new(&model);
         let n = model.nv;
-        Ok(Self { model, config, task, controller, position, orientation, target: None, p0, R0, tau: DVector::zeros(n), last: None, ticked: false })
+        Ok(Self { model, config, task, controller, monitor, position, orientation, target: None, p0, R0, tau: DVector::zeros(n), last: None, ticked: false })
     }
 
     /// The reference at time t (the smooth target, once one was set).
@@ -70,9 +79,29 @@ impl ControlSession {
         self.controller.name()
     }
 
-    /// One tick: state update, reference, torques (returned). Allocation-free.
+    /// The limits on the law's output: settings, the torque last sent and
+    /// what acted ([`TorqueLimiter::stats`], [`TorqueLimiter::last_tick`]).
+    pub fn torque_limiter(&self) -> &TorqueLimiter {
+        self.controller.limiter()
+    }
+
+    /// The limiter, e.g. to seed it with the arm's measured effort before
+    /// the first tick ([`TorqueLimiter::reset`]) or clear its statistics.
+    pub fn torque_limiter_mut(&mut self) -> &mut TorqueLimiter {
+        self.controller.limiter_mut()
+    }
+
+    /// The URDF position and velocity limits monitor (counts of the ticked
+    /// states beyond them).
+    pub fn joint_limits(&self) -> &JointLimitMonitor {
+        &self.monitor
+    }
+
+    /// One tick: state update, reference, torques (returned, after the
+    /// limits). Allocation-free.
     pub fn tick(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&DVector<f64>> {
         self.task.update(&self.model, q, v)?;
+        self.monitor.observe(q, v)?;
         self.ticked = true;
         let r = self.reference(t);
         self.controller.compute(&self.model, &self.task, &r, self.tau.as_mut_slice())?;
@@ -89,7 +118,8 @@ impl ControlSession {
     /// new controller started from the current state before anything is
     /// replaced; on error the running controller stays and the error names
     /// the bad value. References are rebuilt only if they changed (around
-    /// the same initial pose, so the task continues).
+    /// the same initial pose, so the task continues). The torque limiter
+    /// takes the new `limits` and carries on from the torque last sent.
     pub fn reconfigure(&mut self, config: ExperimentConfig) -> Result<()> {
         config.validate(self.model.nv)?;
         if config.frame != self.config.frame {
@@ -97,9 +127,19 @@ impl ControlSession {
         }
         let position = if config.position != self.config.position { Some(config.position.build(self.p0)?) } else { None };
         let orientation = if config.orientation != self.config.orientation { Some(config.orientation.build(self.R0)?) } else { None };
+        let limiter = if config.limits != self.config.limits || config.sim.dt != self.config.sim.dt {
+            let mut l = self.controller.limiter().clone();
+            l.reconfigure(&self.model, &config.limits, config.sim.dt)?;
+            Some(l)
+        } else {
+            None
+        };
         let mut controller = config.controller.build(&self.model, &config.q0)?;
         controller.start(&self.model, &self.task)?;
-        self.controller = controller;
+        self.controller.switch(controller);
+        if let Some(l) = limiter {
+            *self.controller.limiter_mut() = l;
+        }
         if let Some(p) = position {
             self.position = p;
             self.target = None;

@@ -5,11 +5,19 @@
 //! As in Drake, the simulator does not own the state: [`Simulator::step`]
 //! advances a [`SimState`] the caller holds. One step with dt:
 //!
-//! * τ = τ_cmd (clamped to the URDF effort limits if enabled)
+//! * τ = τ_cmd (saturated by the arm's actuators, `torque_limits`: the
+//!   same [`TorqueLimiter`] and setting as the controllers' limits)
 //!   + J_linᵀ F_ext (when t > t_force, strictly)
 //! * q̈ = M⁻¹(τ − h(q, q̇)) (ABA)
 //! * q̇ ← q̇ + q̈ dt;  q ← q + q̇ dt + ½ dt² q̈ (with the updated q̇)
 //! * t ← t + dt
+//!
+//! The simulator never dies on input: a step that would give a non-finite
+//! state (a non-finite command, state or force, or one so large that q̈, q̇
+//! or q overflow) is refused and the state kept. [`Simulator::try_step`]
+//! says so as a [`StepOutcome`] (what a node uses: it reports and goes on);
+//! [`Simulator::step`] makes it an error (what the offline runner uses: the
+//! run has diverged).
 
 mod impedance;
 mod setup;
@@ -21,6 +29,7 @@ use nalgebra::{DVector, Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::algorithms::{aba, compute_frame_jacobian, forward_kinematics, frame_placement, generalized_gravity, ReferenceFrame};
+use crate::control::{LimitsConfig, TorqueLimiter, TorqueLimits};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, Model};
 
@@ -34,13 +43,15 @@ pub struct SimConfig {
     pub ext_force: [f64; 3],
     /// The force acts for t > this time (s).
     pub ext_force_start: f64,
-    /// Clamp commanded torques to the URDF effort limits.
-    pub torque_limits: bool,
+    /// The actuators' saturation of the commanded torques: `none` (the
+    /// lab's), `urdf` (the `<limit effort>`), a list, or as before `true`
+    /// (= urdf) / `false` (= none).
+    pub torque_limits: TorqueLimits,
 }
 
 impl Default for SimConfig {
     fn default() -> Self {
-        Self { dt: 1e-3, ext_force: [0.0; 3], ext_force_start: 1.0, torque_limits: false }
+        Self { dt: 1e-3, ext_force: [0.0; 3], ext_force_start: 1.0, torque_limits: TorqueLimits::None }
     }
 }
 
@@ -56,8 +67,59 @@ impl SimConfig {
         if self.ext_force_start.is_nan() {
             return Err(Error::Config("`ext_force_start` must be a number".into()));
         }
-        Ok(())
+        // A list's length is checked against the model when the simulator is built.
+        self.torque_limits.validate()
     }
+
+    /// The actuators' limits as a [`LimitsConfig`] (saturation, no rate limit).
+    pub fn actuator_limits(&self) -> LimitsConfig {
+        LimitsConfig { torque_limits: self.torque_limits.clone(), torque_rate_limit: None }
+    }
+}
+
+/// What was not finite in a refused step (joints counted from 1 in the
+/// text, as the log's columns).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NonFiniteStep {
+    /// The commanded torque of joint `joint` (0-based).
+    Command { joint: usize },
+    /// The position of joint `joint` in the state handed in.
+    Position { joint: usize },
+    /// The velocity of joint `joint` in the state handed in.
+    Velocity { joint: usize },
+    /// The torque of joint `joint` with the external force added.
+    Torque { joint: usize },
+    /// The acceleration of joint `joint`.
+    Acceleration { joint: usize },
+    /// The next velocity of joint `joint`.
+    NextVelocity { joint: usize },
+    /// The next position of joint `joint`.
+    NextPosition { joint: usize },
+}
+
+impl std::fmt::Display for NonFiniteStep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (what, j) = match *self {
+            Self::Command { joint } => ("commanded torque", joint),
+            Self::Position { joint } => ("position", joint),
+            Self::Velocity { joint } => ("velocity", joint),
+            Self::Torque { joint } => ("torque with the external force", joint),
+            Self::Acceleration { joint } => ("acceleration", joint),
+            Self::NextVelocity { joint } => ("next velocity", joint),
+            Self::NextPosition { joint } => ("next position", joint),
+        };
+        write!(f, "joint {} {what}", j + 1)
+    }
+}
+
+/// How a [`Simulator::try_step`] ended.
+#[must_use]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepOutcome {
+    /// The state advanced by dt.
+    Stepped,
+    /// The step was refused and the state kept: this was not finite.
+    Refused(NonFiniteStep),
 }
 
 /// The simulated state: time, joint positions and velocities.
@@ -90,6 +152,9 @@ pub struct Simulator {
     tau: DVector<f64>,
     applied: DVector<f64>,
     ddq: DVector<f64>,
+    motor: DVector<f64>,
+    actuators: TorqueLimiter,
+    refused: u64,
 }
 
 impl Simulator {
@@ -100,6 +165,7 @@ impl Simulator {
             return Err(Error::UnknownFrame { name: format!("#{frame}") });
         }
         let n = model.nv;
+        let actuators = TorqueLimiter::new(model, &config.actuator_limits(), config.dt)?;
         Ok(Self {
             config,
             frame,
@@ -108,7 +174,30 @@ impl Simulator {
             tau: DVector::zeros(n),
             applied: DVector::zeros(n),
             ddq: DVector::zeros(n),
+            motor: DVector::zeros(n),
+            actuators,
+            refused: 0,
         })
+    }
+
+    /// Replaces the settings (checked first; on error nothing changes). The
+    /// actuators' saturation statistics carry on.
+    pub fn set_config(&mut self, model: &Model, config: SimConfig) -> Result<()> {
+        config.validate()?;
+        self.actuators.reconfigure(model, &config.actuator_limits(), config.dt)?;
+        self.config = config;
+        Ok(())
+    }
+
+    /// The actuators' saturation: its limits and statistics (how often the
+    /// arm clipped a command).
+    pub fn actuators(&self) -> &TorqueLimiter {
+        &self.actuators
+    }
+
+    /// The number of steps refused so far (see [`Simulator::try_step`]).
+    pub fn refused_steps(&self) -> u64 {
+        self.refused
     }
 
     /// The external force active at time `t`.
@@ -162,40 +251,84 @@ impl Simulator {
         &self.ddq
     }
 
-    /// Advances `state` by one step under the commanded torques `tau_cmd`.
-    /// A non-finite command or state is refused and the state is unchanged.
-    pub fn step(&mut self, model: &Model, state: &mut SimState, tau_cmd: &[f64]) -> Result<()> {
-        model.check_vector("commanded torque", tau_cmd)?;
+    /// Advances `state` by one step under the commanded torques `tau_cmd`,
+    /// refusing a step that would not be finite: then the state, the
+    /// applied torque and the acceleration are those of the last good step
+    /// and the outcome names what was not finite. For a node: report it and
+    /// go on (the arm holds its state). Allocation-free. `Err` only for a
+    /// `tau_cmd` or state of the wrong length.
+    pub fn try_step(&mut self, model: &Model, state: &mut SimState, tau_cmd: &[f64]) -> Result<StepOutcome> {
         let n = model.nv;
-        for i in 0..n {
-            let mut t = tau_cmd[i];
-            if self.config.torque_limits {
-                let lim = model.limits.effort[i];
-                if lim.is_finite() && lim > 0.0 {
-                    t = t.clamp(-lim, lim);
-                }
-            }
-            self.applied[i] = t;
-            self.tau[i] = t;
+        if tau_cmd.len() != n {
+            return Err(Error::SizeMismatch { what: "commanded torque", got: tau_cmd.len(), expected: n });
         }
+        if state.q.len() != n || state.v.len() != n {
+            return Err(Error::SizeMismatch { what: "simulated state", got: state.q.len().min(state.v.len()), expected: n });
+        }
+        let refuse = |this: &mut Self, why| {
+            this.refused += 1;
+            Ok(StepOutcome::Refused(why))
+        };
+        if let Some(joint) = tau_cmd.iter().position(|x| !x.is_finite()) {
+            return refuse(self, NonFiniteStep::Command { joint });
+        }
+        if let Some(joint) = state.q.iter().position(|x| !x.is_finite()) {
+            return refuse(self, NonFiniteStep::Position { joint });
+        }
+        if let Some(joint) = state.v.iter().position(|x| !x.is_finite()) {
+            return refuse(self, NonFiniteStep::Velocity { joint });
+        }
+        if self.actuators.config().torque_limits != self.config.torque_limits {
+            // `config` was changed in place: follow it (allocates, once).
+            self.actuators.reconfigure(model, &self.config.actuator_limits(), self.config.dt)?;
+        }
+        self.motor.copy_from_slice(tau_cmd);
+        self.actuators.apply(self.motor.as_mut_slice())?;
+        self.tau.copy_from(&self.motor);
         let f = self.external_force(state.t);
         if f != Vector3::zeros() {
             compute_frame_jacobian(model, &mut self.data, state.q.as_slice(), self.frame, ReferenceFrame::LocalWorldAligned, &mut self.J)?;
             self.tau.gemv_tr(1.0, &self.J.fixed_rows::<3>(0), &f, 1.0);
+            if let Some(joint) = self.tau.iter().position(|x| !x.is_finite()) {
+                return refuse(self, NonFiniteStep::Torque { joint });
+            }
         }
         aba(model, &mut self.data, state.q.as_slice(), state.v.as_slice(), self.tau.as_slice())?;
-        self.ddq.copy_from(&self.data.ddq);
-        if self.ddq.iter().any(|x| !x.is_finite()) {
-            return Err(Error::NonFinite { what: "joint acceleration".into() });
+        if let Some(joint) = self.data.ddq.iter().position(|x| !x.is_finite()) {
+            return refuse(self, NonFiniteStep::Acceleration { joint });
         }
         let dt = self.config.dt;
         for i in 0..n {
-            let a = self.ddq[i];
+            let a = self.data.ddq[i];
+            let v = state.v[i] + a * dt;
+            if !v.is_finite() {
+                return refuse(self, NonFiniteStep::NextVelocity { joint: i });
+            }
+            let q = state.q[i] + (v * dt + 0.5 * dt * dt * a);
+            if !q.is_finite() {
+                return refuse(self, NonFiniteStep::NextPosition { joint: i });
+            }
+        }
+        let ddq = &self.data.ddq;
+        for i in 0..n {
+            let a = ddq[i];
             state.v[i] += a * dt;
             state.q[i] += state.v[i] * dt + 0.5 * dt * dt * a;
         }
         state.t += dt;
-        Ok(())
+        self.applied.copy_from(&self.motor);
+        self.ddq.copy_from(ddq);
+        Ok(StepOutcome::Stepped)
+    }
+
+    /// [`Simulator::try_step`] for the offline runner: a refused step is an
+    /// error naming what was not finite (the run has diverged); the state
+    /// is kept.
+    pub fn step(&mut self, model: &Model, state: &mut SimState, tau_cmd: &[f64]) -> Result<()> {
+        match self.try_step(model, state, tau_cmd)? {
+            StepOutcome::Stepped => Ok(()),
+            StepOutcome::Refused(why) => Err(Error::NonFinite { what: why.to_string() }),
+        }
     }
 }
 
@@ -239,5 +372,79 @@ mod tests {
         assert_eq!(sim.external_force(0.0), Vector3::new(0.0, 0.0, 200.0));
         assert!(sim.set_constant_force([f64::NAN, 0.0, 0.0]).is_err());
         assert_eq!(sim.external_force(0.0), Vector3::new(0.0, 0.0, 200.0));
+    }
+
+    #[test]
+    fn a_step_that_would_not_be_finite_is_refused_and_the_state_kept() {
+        let (model, mut sim) = ur5();
+        let mut state = SimState::at_rest(&LAB_Q0);
+        let mut tau = vec![0.0; model.nv];
+        sim.hold_torque(&model, &state, 5.0, &mut tau).unwrap();
+        assert_eq!(sim.try_step(&model, &mut state, &tau).unwrap(), StepOutcome::Stepped);
+        let good = state.clone();
+        // A non-finite command: refused, naming the joint.
+        let mut bad = tau.clone();
+        bad[1] = f64::NAN;
+        assert_eq!(sim.try_step(&model, &mut state, &bad).unwrap(), StepOutcome::Refused(NonFiniteStep::Command { joint: 1 }));
+        let e = sim.step(&model, &mut state, &bad).unwrap_err().to_string();
+        assert_eq!(e, "joint 2 commanded torque is not finite");
+        // A finite but absurd force (issue 8's 1e300 N /wrench): the first
+        // step still gives a finite (absurd) state, the next one would not
+        // and is refused, that state kept, as long as the force stays.
+        let mut absurd = state.clone();
+        sim.set_constant_force([0.0, 0.0, 1e300]).unwrap();
+        assert_eq!(sim.try_step(&model, &mut absurd, &tau).unwrap(), StepOutcome::Stepped);
+        assert!(absurd.v.amax() > 1e290 && absurd.v.iter().all(|v| v.is_finite()));
+        let (kept, applied, ddq) = (absurd.clone(), sim.applied_torque().clone(), sim.acceleration().clone());
+        for _ in 0..3 {
+            let out = sim.try_step(&model, &mut absurd, &tau).unwrap();
+            assert!(matches!(out, StepOutcome::Refused(NonFiniteStep::Acceleration { .. } | NonFiniteStep::Torque { .. })), "{out:?}");
+        }
+        assert_eq!(absurd, kept);
+        assert_eq!((sim.applied_torque(), sim.acceleration()), (&applied, &ddq), "the last good step's torque and q̈ are kept");
+        // A finite command so large that q̈ overflows.
+        sim.set_constant_force([0.0; 3]).unwrap();
+        let huge = vec![1e308; model.nv];
+        let out = sim.try_step(&model, &mut state, &huge).unwrap();
+        assert!(matches!(out, StepOutcome::Refused(NonFiniteStep::Acceleration { .. } | NonFiniteStep::NextVelocity { .. })), "{out:?}");
+        // A state that is not finite.
+        let mut nan_state = state.clone();
+        nan_state.v[4] = f64::INFINITY;
+        assert_eq!(sim.try_step(&model, &mut nan_state, &tau).unwrap(), StepOutcome::Refused(NonFiniteStep::Velocity { joint: 4 }));
+        assert_eq!(sim.refused_steps(), 7);
+        // Nothing moved, and the last good step's torque and q̈ are kept.
+        assert_eq!(state, good);
+        // Wrong lengths are errors, not refusals; good input steps again.
+        assert!(sim.try_step(&model, &mut state, &tau[..5]).is_err());
+        assert_eq!(sim.try_step(&model, &mut state, &tau).unwrap(), StepOutcome::Stepped);
+        assert!((state.t - 2e-3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_actuators_saturate_with_the_limits_setting() {
+        let model = crate::cli::load_model(None).unwrap();
+        let frame = model.frame_id("ee_link").unwrap();
+        let cfg = SimConfig { torque_limits: TorqueLimits::Urdf, ..SimConfig::default() };
+        let mut sim = Simulator::new(&model, frame, cfg).unwrap();
+        let mut state = SimState::at_rest(&LAB_Q0);
+        sim.step(&model, &mut state, &[500.0, -500.0, 10.0, 30.0, -1.0, 100.0]).unwrap();
+        assert_eq!(sim.applied_torque().as_slice(), &[150.0, -150.0, 10.0, 28.0, -1.0, 28.0]);
+        assert_eq!(sim.actuators().stats().saturated_steps, vec![1, 1, 0, 1, 0, 1]);
+        // The same step as an unlimited simulator given the clamped torque.
+        let mut free = Simulator::new(&model, frame, SimConfig::default()).unwrap();
+        let mut other = SimState::at_rest(&LAB_Q0);
+        free.step(&model, &mut other, &[150.0, -150.0, 10.0, 28.0, -1.0, 28.0]).unwrap();
+        assert_eq!(state, other);
+        // A list of the wrong length is refused when built; the setting
+        // changed in place is followed.
+        let bad = SimConfig { torque_limits: TorqueLimits::Values(vec![1.0; 2]), ..SimConfig::default() };
+        assert!(Simulator::new(&model, frame, bad.clone()).is_err());
+        assert!(free.set_config(&model, bad).is_err());
+        free.config.torque_limits = TorqueLimits::Values(vec![1.0; 6]);
+        free.step(&model, &mut other, &[5.0; 6]).unwrap();
+        assert_eq!(free.applied_torque().as_slice(), &[1.0; 6]);
+        free.set_config(&model, SimConfig::default()).unwrap();
+        free.step(&model, &mut other, &[5.0; 6]).unwrap();
+        assert_eq!(free.applied_torque().as_slice(), &[5.0; 6]);
     }
 }

@@ -6,6 +6,7 @@
 //! refused on its own, naming it, and the others still apply.
 
 use super::{JointImpedance, SimConfig};
+use crate::control::TorqueLimits;
 use crate::cli::parse_vector;
 use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
@@ -22,7 +23,8 @@ pub struct SimSetup {
     pub q0: Vec<f64>,
     /// The frame the external force acts on.
     pub frame: String,
-    /// dt, external force, torque limits.
+    /// dt, external force, the actuators' torque limits (`torque_limits`:
+    /// urdf, none, a list, true, false).
     pub sim: SimConfig,
     /// Joint stiffness Kp of the impedance (empty: zero; one value: every joint).
     pub kp: Vec<f64>,
@@ -104,9 +106,7 @@ impl SimSetup {
                 v => return Err(Error::Config(format!("`ext_force` takes 3 numbers, got {}", v.len()))),
             },
             "ext_force_start" => self.sim.ext_force_start = scalar()?,
-            "torque_limits" => {
-                self.sim.torque_limits = parse_bool(name, value)?;
-            }
+            "torque_limits" => self.sim.torque_limits = TorqueLimits::parse(name, value)?,
             "frame" => {
                 if value.trim().is_empty() {
                     return Err(Error::Config("`frame` must name a frame".into()));
@@ -240,6 +240,15 @@ mod tests {
         assert!(s.kp.is_empty());
         assert!(SimSetup { kp: vec![1.0, 2.0], ..SimSetup::default() }.validate(6).is_err());
         assert!(parse_bool("x", "yes").is_err());
+        // torque_limits: the old bools and the new names and lists.
+        let mut s = SimSetup::default();
+        s.set_value("torque_limits", "true").unwrap();
+        assert_eq!(s.sim.torque_limits, TorqueLimits::Urdf);
+        s.set_value("torque_limits", "none").unwrap();
+        assert_eq!(s.sim.torque_limits, TorqueLimits::None);
+        s.set_value("torque_limits", "100,100,100,20,20,20").unwrap();
+        assert_eq!(s.sim.torque_limits, TorqueLimits::Values(vec![100.0, 100.0, 100.0, 20.0, 20.0, 20.0]));
+        assert!(s.set_value("torque_limits", "yes").unwrap_err().to_string().contains("`torque_limits`"));
     }
 
     #[test]
