@@ -139,6 +139,13 @@ fn step_3_6_full_inverse_dynamics_does_not_allocate() {
 }
 
 #[test]
+fn step_with_torque_limits_and_rate_limit_does_not_allocate() {
+    assert_no_allocation("3.6", &["torque_limits=urdf"]);
+    assert_no_allocation("3.6", &["torque_limits=urdf", "torque_rate_limit=1000"]);
+    assert_no_allocation("2.3", &["torque_limits=100,100,100,20,20,20", "torque_rate_limit=500"]);
+}
+
+#[test]
 fn step_of_every_preset_does_not_allocate() {
     let mut failures = Vec::new();
     for (name, _) in PRESETS {
