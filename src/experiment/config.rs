@@ -11,6 +11,10 @@ use crate::error::{Error, Result};
 use crate::sim::SimConfig;
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
+/// The most steps a run may have (duration / dt): 10⁷, 2.8 h at 1 kHz, a
+/// log of about 3 GB.
+pub const MAX_STEPS: f64 = 1e7;
+
 /// The lab text's initial posture (eq. 23 belongs to it).
 pub const LAB_Q0: [f64; 6] = [0.0, -1.0, 1.0, 0.5, 0.0, 0.5];
 /// The current locosim lab's initial posture.
@@ -121,6 +125,9 @@ impl ExperimentConfig {
         }
         if !(self.duration.is_finite() && self.duration > 0.0) {
             return Err(Error::Config(format!("`duration` = {} must be finite and > 0", self.duration)));
+        }
+        if !(self.duration / self.sim.dt <= MAX_STEPS) {
+            return Err(Error::Config(format!("`duration` / `dt` = {:?} / {:?} is more than {MAX_STEPS:e} steps", self.duration, self.sim.dt)));
         }
         Ok(())
     }

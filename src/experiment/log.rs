@@ -143,9 +143,16 @@ impl LogBuffer {
 
     /// An empty log with room for `rows` rows in every column, so that the
     /// first `rows` calls to [`push_row`](Self::push_row) do not allocate.
+    /// Room the system cannot give is an error, not an abort.
     pub fn with_capacity<S: AsRef<str>>(header: &[S], rows: usize) -> Result<Self, Error> {
         let names = validate_header(header)?;
-        let columns = names.iter().map(|_| Vec::with_capacity(rows)).collect();
+        let mut columns = Vec::with_capacity(names.len());
+        for _ in &names {
+            let mut c = Vec::new();
+            c.try_reserve_exact(rows)
+                .map_err(|e| Error::InvalidInput(format!("a log of {rows} rows × {} columns cannot be reserved: {e}", names.len())))?;
+            columns.push(c);
+        }
         Ok(Self {
             names,
             columns,
@@ -457,6 +464,12 @@ mod tests {
             log.push_row(&row).expect("row");
         }
         assert_eq!(log.column_at(0).expect("col").as_ptr(), ptr);
+    }
+
+    #[test]
+    fn a_log_too_large_to_reserve_is_an_error() {
+        let e = LogBuffer::with_capacity(&lab_log_header(6), usize::MAX / 4).unwrap_err().to_string();
+        assert!(e.contains("cannot be reserved"), "{e}");
     }
 
     #[test]
