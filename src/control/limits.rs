@@ -522,8 +522,9 @@ pub struct JointLimitTick {
 ///
 /// A node builds one from its model ([`JointLimitMonitor::new`]), calls
 /// [`JointLimitMonitor::observe`] on every measured state and reports
-/// [`JointLimitMonitor::stats`]. Joints without a limit (continuous, or a
-/// velocity limit that is not finite and > 0) are never counted.
+/// [`JointLimitMonitor::stats`]. Joints without a limit (continuous, a
+/// range with lower ≥ upper, a velocity limit that is not finite and > 0)
+/// are never counted.
 #[derive(Debug, Clone)]
 pub struct JointLimitMonitor {
     lower: Vec<f64>,
@@ -538,13 +539,14 @@ impl JointLimitMonitor {
     pub fn new(model: &Model) -> Self {
         let n = model.nv;
         let velocity = model.limits.velocity.iter().map(|v| if v.is_finite() && *v > 0.0 { *v } else { f64::INFINITY }).collect();
-        // A range that is empty or not numbers (lower > upper, NaN) is no range.
+        // A range that is empty, a point (a URDF without `lower`/`upper`
+        // gives 0, 0) or not numbers is no range.
         let (lower, upper) = model
             .limits
             .lower
             .iter()
             .zip(model.limits.upper.iter())
-            .map(|(l, u)| if l <= u { (*l, *u) } else { (f64::NEG_INFINITY, f64::INFINITY) })
+            .map(|(l, u)| if l < u { (*l, *u) } else { (f64::NEG_INFINITY, f64::INFINITY) })
             .unzip();
         Self {
             lower,

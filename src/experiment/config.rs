@@ -120,6 +120,7 @@ impl ExperimentConfig {
         self.orientation.validate()?;
         self.sim.validate()?;
         self.limits.validate(nv)?;
+        self.sim.actuator_limits().validate(nv)?;
         if self.q0.len() != nv || self.q0.iter().any(|x| !x.is_finite()) {
             return Err(Error::Config(format!("`q0` = {:?} must have {nv} finite entries", self.q0)));
         }
