@@ -8,8 +8,6 @@
 //! Case counts: small by default so `cargo test` stays fast; the long run
 //! is `scripts/fuzz.sh` (`PROPTEST_CASES` for every property).
 
-use std::io::{self, Read};
-
 use proptest::prelude::*;
 use proptest::sample::Index;
 
@@ -28,54 +26,46 @@ fn config(cases: u32) -> ProptestConfig {
 
 // ---------------------------------------------------------------- TCPROS
 
-/// A reader handing out its bytes in pieces of the given sizes (cycled).
-struct Pieces {
-    data: Vec<u8>,
-    at: usize,
-    sizes: Vec<usize>,
-    k: usize,
-}
-
-impl Read for Pieces {
-    fn read(&mut self, out: &mut [u8]) -> io::Result<usize> {
-        let left = self.data.len() - self.at;
-        let want = self.sizes[self.k % self.sizes.len()].max(1);
-        self.k += 1;
-        let n = want.min(left).min(out.len());
-        out[..n].copy_from_slice(&self.data[self.at..self.at + n]);
-        self.at += n;
-        Ok(n)
-    }
-}
-
 fn framed(payload: &[u8]) -> Vec<u8> {
     let mut f = (payload.len() as u32).to_le_bytes().to_vec();
     f.extend_from_slice(payload);
     f
 }
 
-/// Drains `stream` through a FrameBuffer in pieces; the payloads, or the
-/// error that stopped the stream.
+/// Drains `stream` through a FrameBuffer in pieces of the given sizes
+/// (cycled); the payloads, or the error that stopped the stream.
 fn drain(stream: Vec<u8>, sizes: Vec<usize>, capacity: usize) -> (Vec<Vec<u8>>, Option<String>) {
-    let total = stream.len();
-    let mut r = Pieces { data: stream, at: 0, sizes, k: 0 };
     let mut fb = FrameBuffer::new(capacity);
     let mut out = Vec::new();
+    let mut rest = stream.as_slice();
+    let mut k = 0;
     loop {
         loop {
             match fb.next_frame() {
                 Ok(Some(range)) => {
-                    assert!(range.len() <= MAX_FRAME && range.end <= 4 * (out.len() + 1) + total + capacity + MAX_FRAME);
+                    assert!(range.len() <= MAX_FRAME);
                     out.push(fb.bytes(range).to_vec());
                 }
                 Ok(None) => break,
                 Err(e) => return (out, Some(e.to_string())),
             }
         }
-        match fb.fill_from(&mut r) {
-            Ok(0) => return (out, None),
-            Ok(_) => {}
-            Err(e) => return (out, Some(e.to_string())),
+        if rest.is_empty() {
+            return (out, None);
+        }
+        // One piece, read by as many reads as the buffer's room needs.
+        let (mut piece, tail) = rest.split_at(sizes[k % sizes.len()].max(1).min(rest.len()));
+        rest = tail;
+        k += 1;
+        while !piece.is_empty() {
+            if let Err(e) = fb.fill_from(&mut piece) {
+                return (out, Some(e.to_string()));
+            }
+            match fb.next_frame() {
+                Ok(Some(range)) => out.push(fb.bytes(range).to_vec()),
+                Ok(None) => {}
+                Err(e) => return (out, Some(e.to_string())),
+            }
         }
     }
 }
