@@ -27,6 +27,7 @@ if ! dpkg-query -W -f='${db:Status-Status}\n' fonts-dejavu-core 2>/dev/null | gr
     echo "test.sh: fonts-dejavu-core not installed; plots will have no text" >&2
 fi
 
+export EXAMPLE_ROBOT_DATA="$(scripts/install_robot_data.sh)"  # the Panda tests read its URDF
 echo "=== cargo test (release)"
 cargo test --release --locked
 

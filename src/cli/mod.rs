@@ -36,12 +36,26 @@ pub fn load_model(urdf: Option<&str>) -> Result<crate::Model> {
     }
 }
 
+/// Loads the model from a URDF file (or the built-in UR5) with the joints
+/// named in `locked` made fixed at zero ([`crate::Model::from_urdf_locked`]).
+pub fn load_model_locked(urdf: Option<&str>, locked: &[String]) -> Result<crate::Model> {
+    if locked.is_empty() {
+        return load_model(urdf);
+    }
+    let text = match urdf {
+        Some(path) => std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?,
+        None => UR5_URDF.to_string(),
+    };
+    let robot = urdf_rs::read_from_string(&text).map_err(|e| Error::UrdfParse(e.to_string()))?;
+    crate::Model::from_urdf_locked(&robot, locked)
+}
+
 /// The usage text of the binary.
 pub const USAGE: &str = "\
 task_space_control — task-space motion control of a UR5 (lab 3), offline
 
 USAGE:
-  task_space_control run EXERCISE... | all [--out DIR] [--set NAME=VALUE ...]
+  task_space_control run EXERCISE... | all [--out DIR] [--set NAME=VALUE ...] [--urdf FILE] [--strict]
   task_space_control list
   task_space_control dynamics --q Q [--v V] [--a A] [--tau T] [--frame NAME] [--urdf FILE]
 
@@ -49,4 +63,12 @@ USAGE:
   entries work as --q=-1,0,...). `dynamics` prints one JSON object with the
   pose, the world-aligned Jacobian, J̇q̇, M, h, g, the Jacobian's singular
   values and rank, and rnea (with --a) and aba (with --tau).
+
+  `run --urdf FILE` runs on any serial arm (default: the built-in UR5; a
+  preset YAML may name one with `urdf:`); give its controlled link with
+  --set frame=LINK and its posture with --set q0=... (one entry per joint).
+  Before a run the gains are checked against the step dt at M(q0) and
+  Λ(q0): a damping or stiffness the step cannot hold is a warning naming
+  the gain, joint or axis and the largest stable value; --strict makes it
+  an error.
 ";

@@ -4,11 +4,11 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use super::load_model;
+use super::load_model_locked;
 use crate::error::{Error, Result};
 use crate::experiment::config::preset_names;
 use crate::experiment::report::{summary_table, write_index, write_report, Report};
-use crate::experiment::{Experiment, ExperimentConfig};
+use crate::experiment::{check_gains, Experiment, ExperimentConfig};
 
 /// Parsed arguments of `run`.
 #[derive(Debug, Clone, Default)]
@@ -23,10 +23,12 @@ pub struct RunArgs {
     pub urdf: Option<String>,
     /// No progress output.
     pub quiet: bool,
+    /// A gain beyond what the step holds is an error, not a warning.
+    pub strict: bool,
 }
 
 impl RunArgs {
-    /// Parses `EXERCISE... | all [--out DIR] [--set NAME=VALUE ...] [--urdf FILE] [--quiet]`.
+    /// Parses `EXERCISE... | all [--out DIR] [--set NAME=VALUE ...] [--urdf FILE] [--strict] [--quiet]`.
     pub fn parse(args: &[String]) -> Result<RunArgs> {
         let mut out = RunArgs { out: PathBuf::from("out"), ..Default::default() };
         let mut k = 0;
@@ -41,6 +43,7 @@ impl RunArgs {
                 "--set" => out.sets.push(value(&mut k)?),
                 "--urdf" => out.urdf = Some(value(&mut k)?),
                 "--quiet" | "-q" => out.quiet = true,
+                "--strict" => out.strict = true,
                 s if s.starts_with("--out=") => out.out = PathBuf::from(&s[6..]),
                 s if s.starts_with("--set=") => out.sets.push(s[6..].to_string()),
                 s if s.starts_with("--") => return Err(Error::InvalidInput(format!("unknown option `{s}` for run"))),
@@ -59,25 +62,37 @@ impl RunArgs {
 /// Runs every exercise; returns the reports. Prints progress to stderr and
 /// the summary table to stdout.
 pub fn run(args: &RunArgs) -> Result<Vec<Report>> {
-    let model = load_model(args.urdf.as_deref())?;
-    // Check every exercise and override before running any.
+    // Check every exercise and override, and its gains against the step,
+    // before running any. `--urdf` wins over a preset's `urdf:`.
     let mut configs = Vec::new();
     for name in &args.exercises {
+        let ctx = |e: Error| match e {
+            Error::Config(m) => Error::Config(format!("exercise {name}: {m}")),
+            e => Error::Config(format!("exercise {name}: {e}")),
+        };
         let mut cfg = ExperimentConfig::preset(name)?;
         for s in &args.sets {
-            cfg.set(s).map_err(|e| Error::Config(format!("exercise {name}: {e}")))?;
+            cfg.set(s).map_err(ctx)?;
         }
-        cfg.validate(model.nv).map_err(|e| Error::Config(format!("exercise {name}: {e}")))?;
-        configs.push(cfg);
+        let model = load_model_locked(args.urdf.as_deref().or(cfg.urdf.as_deref()), &cfg.lock_joints).map_err(ctx)?;
+        let warnings = check_gains(&model, &cfg).map_err(ctx)?;
+        let text: Vec<String> = warnings.iter().map(|w| format!("exercise {name}: {w}")).collect();
+        if args.strict && !text.is_empty() {
+            return Err(Error::Config(format!("--strict: {}", text.join("; "))));
+        }
+        for t in &text {
+            eprintln!("warning: {t}");
+        }
+        configs.push((model, cfg));
     }
     let mut reports = Vec::new();
     let total = configs.len();
-    for (i, cfg) in configs.into_iter().enumerate() {
+    for (i, (model, cfg)) in configs.into_iter().enumerate() {
         let name = cfg.exercise.clone();
         let title = cfg.title.clone();
         let orientation = cfg.controller.kind.is_6d();
         let started = std::time::Instant::now();
-        let mut exp = Experiment::new(model.clone(), cfg)?;
+        let mut exp = Experiment::new(model, cfg)?;
         let mut log = exp.new_log()?;
         let quiet = args.quiet;
         let outcome = exp.run(&mut log, |done, all| {

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::cli::parse_vector;
 use crate::control::{ControllerConfig, ControllerKind, NullSpace, PseudoInverseKind};
 use crate::error::{Error, Result};
+use crate::model::{FrameKind, Model};
 use crate::sim::SimConfig;
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
@@ -45,6 +46,17 @@ pub struct ExperimentConfig {
     /// Simulator settings (dt, external force, torque limits).
     #[serde(default)]
     pub sim: SimConfig,
+    /// The robot's URDF; absent: the built-in UR5. In a YAML file a
+    /// relative path is relative to the YAML file's folder, and `${VAR}`
+    /// is replaced by the environment variable VAR (so a preset can name a
+    /// robot installed elsewhere, e.g. `${EXAMPLE_ROBOT_DATA}/robots/...`).
+    /// [`ExperimentConfig::preset`] resolves both.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// Movable joints of the URDF made fixed at their zero position before
+    /// the model is built (the Panda's fingers); default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lock_joints: Vec<String>,
 }
 
 fn hold() -> OrientationReferenceConfig {
@@ -99,7 +111,17 @@ impl ExperimentConfig {
         let path = std::path::Path::new(name);
         if path.extension().is_some_and(|e| e == "yaml" || e == "yml") {
             let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-            return Self::from_yaml(&text, name);
+            let mut cfg = Self::from_yaml(&text, name)?;
+            if let Some(urdf) = cfg.urdf.take() {
+                let expanded = expand_env(&urdf).map_err(|e| Error::Config(format!("{name}: `urdf`: {e}")))?;
+                let urdf_path = std::path::Path::new(&expanded);
+                let resolved = match path.parent() {
+                    Some(dir) if urdf_path.is_relative() => dir.join(urdf_path),
+                    _ => urdf_path.to_path_buf(),
+                };
+                cfg.urdf = Some(resolved.to_string_lossy().into_owned());
+            }
+            return Ok(cfg);
         }
         Err(Error::Config(format!("unknown exercise `{name}` (known: {}, or a .yaml file)", preset_names().join(" "))))
     }
@@ -117,6 +139,33 @@ impl ExperimentConfig {
             return Err(Error::Config(format!("`duration` = {} must be finite and > 0", self.duration)));
         }
         Ok(())
+    }
+
+    /// Checks the configuration against the robot it will run on: every
+    /// joint vector (`q0`, `kq`, `dq`, `kp`, `kd`) sized by the model (the
+    /// error names the setting, its length and the model's joints), the
+    /// controlled `frame` known (the error names it and lists the model's
+    /// links), then [`ExperimentConfig::validate`].
+    pub fn check_model(&self, model: &Model) -> Result<()> {
+        let n = model.nv;
+        let names = model.joint_names().join(" ");
+        let sized = |what: &str, len: usize, one_allowed: bool| -> Result<()> {
+            if len == n || (one_allowed && len == 1) {
+                return Ok(());
+            }
+            let expected = if one_allowed { format!("1 or {n}") } else { n.to_string() };
+            Err(Error::Config(format!("`{what}` has {len} entries, expected {expected}: the model `{}` has the joints {names}", model.name)))
+        };
+        sized("q0", self.q0.len(), false)?;
+        let g = &self.controller.gains;
+        for (what, v) in [("kq", &g.kq), ("dq", &g.dq), ("kp", &g.kp), ("kd", &g.kd)] {
+            sized(what, v.len(), true)?;
+        }
+        if model.frame_id(&self.frame).is_err() {
+            let links: Vec<&str> = model.frames.iter().filter(|f| f.kind == FrameKind::Body).map(|f| f.name.as_str()).collect();
+            return Err(Error::Config(format!("`frame`: the model `{}` has no frame `{}` (its links: {})", model.name, self.frame, links.join(" "))));
+        }
+        self.validate(n)
     }
 
     /// Number of simulation steps.
@@ -204,4 +253,22 @@ impl ExperimentConfig {
         }
         Ok(())
     }
+}
+
+/// Replaces every `${VAR}` in `text` by the environment variable VAR; an
+/// unset variable or an unclosed `${` is an error naming it.
+fn expand_env(text: &str) -> std::result::Result<String, String> {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(start) = rest.find("${") {
+        out.push_str(&rest[..start]);
+        let after = &rest[start + 2..];
+        let end = after.find('}').ok_or_else(|| format!("`{text}` has an unclosed `${{`"))?;
+        let var = &after[..end];
+        let value = std::env::var(var).map_err(|_| format!("`{text}` names the environment variable `{var}`, which is not set"))?;
+        out.push_str(&value);
+        rest = &after[end + 1..];
+    }
+    out.push_str(rest);
+    Ok(out)
 }

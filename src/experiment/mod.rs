@@ -7,6 +7,8 @@
 //! * [`runner`] — the closed loop controller + simulator, step by step.
 //! * [`report`] — a run's outputs: `log.csv`, PNG plots, `metrics.json`,
 //!   and the index of `run all`.
+//! * [`step_check`] — the gains checked against the integration step
+//!   (M(q₀), Λ(q₀), dt) before a run, as typed warnings.
 //! * [`log`] — the per-step log, a column-major [`log::LogBuffer`] filled
 //!   without allocation during a run and written to / read from CSV.
 //! * [`metrics`] — tracking-error, torque and divergence metrics computed
@@ -21,7 +23,9 @@ pub mod plot;
 pub mod report;
 pub mod runner;
 pub mod session;
+pub mod step_check;
 
 pub use config::{ExperimentConfig, LAB_Q0, LOCOSIM_Q0, PRESETS};
 pub use runner::{run_preset, Experiment, RunOutcome};
 pub use session::ControlSession;
+pub use step_check::{check_gains, GainSpace, GainWarning};

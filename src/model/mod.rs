@@ -177,6 +177,27 @@ impl Model {
         urdf::build(robot)
     }
 
+    /// Builds a model from a parsed URDF with the movable joints named in
+    /// `locked` made fixed at their zero position (Pinocchio's reduced
+    /// model at q = 0): the links behind them are merged into the body of
+    /// their parent and stay addressable as frames. A name that is not a
+    /// movable joint of the URDF is an error naming it.
+    pub fn from_urdf_locked(robot: &urdf_rs::Robot, locked: &[String]) -> Result<Model> {
+        if locked.is_empty() {
+            return Model::from_urdf(robot);
+        }
+        let mut robot = robot.clone();
+        for name in locked {
+            let joint = robot
+                .joints
+                .iter_mut()
+                .find(|j| &j.name == name && !matches!(j.joint_type, urdf_rs::JointType::Fixed))
+                .ok_or_else(|| Error::Config(format!("`lock_joints`: the URDF `{}` has no movable joint `{name}`", robot.name)))?;
+            joint.joint_type = urdf_rs::JointType::Fixed;
+        }
+        Model::from_urdf(&robot)
+    }
+
     /// Recomputes the constants the algorithms derive from `joints`,
     /// `jointPlacements` and `inertias`. The URDF builder calls it; call it
     /// again after editing those fields by hand.

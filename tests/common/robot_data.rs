@@ -1,0 +1,41 @@
+//! Where example-robot-data is (`pip install example-robot-data`, done by
+//! `scripts/install_robot_data.sh`, which `scripts/test.sh` calls): the
+//! `EXAMPLE_ROBOT_DATA` environment variable, or the folder the script
+//! prints. Tests that need it skip, saying so, when it is missing.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The example-robot-data folder, or `None` (with a message on stderr).
+pub fn robot_data() -> Option<PathBuf> {
+    static DIR: OnceLock<Option<PathBuf>> = OnceLock::new();
+    DIR.get_or_init(|| {
+        if let Ok(d) = std::env::var("EXAMPLE_ROBOT_DATA") {
+            return Some(PathBuf::from(d));
+        }
+        let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scripts/install_robot_data.sh");
+        let out = std::process::Command::new(script).arg("--print").output().ok()?;
+        let d = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        (out.status.success() && !d.is_empty()).then(|| PathBuf::from(d))
+    })
+    .clone()
+}
+
+/// The Panda URDF of example-robot-data, or `None` after printing why the
+/// calling test is skipped.
+pub fn panda_urdf(test: &str) -> Option<PathBuf> {
+    let p = robot_data().map(|d| d.join("robots/panda_description/urdf/panda.urdf")).filter(|p| p.is_file());
+    if p.is_none() {
+        eprintln!("SKIPPED {test}: example-robot-data is not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+    }
+    p
+}
+
+/// Points `EXAMPLE_ROBOT_DATA` at the folder, for the Panda presets'
+/// `urdf: ${EXAMPLE_ROBOT_DATA}/...` (every caller sets the same value).
+pub fn export_robot_data() -> Option<PathBuf> {
+    let d = robot_data()?;
+    std::env::set_var("EXAMPLE_ROBOT_DATA", &d);
+    Some(d)
+}
