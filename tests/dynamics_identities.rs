@@ -1,11 +1,14 @@
 #![allow(non_snake_case)]
 //! Second routes to every dynamics quantity, on seeded random states of the
 //! UR5, a 7-joint arm with unaligned and negative axes, and a branching tree
-//! with a prismatic joint: CRBA against RNEA columns, ABA against RNEA,
+//! with a prismatic joint, and the Franka Panda of example-robot-data
+//! (when installed): CRBA against RNEA columns, ABA against RNEA,
 //! h and g against RNEA, Jacobians and J̇q̇ against finite differences of
 //! forward kinematics, M symmetric positive definite.
 
 mod common;
+#[path = "common/robot_data.rs"]
+mod robot_data;
 
 use common::*;
 use nalgebra::{DVector, Matrix3, Matrix6xX, Vector3};
@@ -14,7 +17,7 @@ use task_space_control::spatial::Se3;
 use task_space_control::{Data, Model};
 
 const ROBOTS: [&str; 3] = ["urdf/ur5.urdf", "tests/urdf/arm7.urdf", "tests/urdf/tree_prismatic.urdf"];
-const STATES: usize = 25;
+const STATES: usize = 30;
 
 /// A joint with three children (revolute on an unaligned axis, prismatic,
 /// and a fixed massive link), listed out of name order in the file.
@@ -46,6 +49,11 @@ const THREE_CHILDREN: &str = r#"<?xml version="1.0"?>
 fn robots() -> Vec<(String, Model)> {
     let mut out: Vec<(String, Model)> = ROBOTS.iter().map(|p| (p.to_string(), Model::from_urdf_file(repo_path(p)).expect(p))).collect();
     out.push(("three_children".into(), Model::from_urdf_str(THREE_CHILDREN).expect("three_children")));
+    // The Franka Panda of example-robot-data (9 joints: 7 revolute, 2
+    // prismatic fingers), when installed.
+    if let Some(urdf) = robot_data::panda_urdf("the identities on the Panda") {
+        out.push(("panda".into(), Model::from_urdf_file(urdf).expect("panda")));
+    }
     out
 }
 

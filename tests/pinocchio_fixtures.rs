@@ -1,10 +1,14 @@
 #![allow(non_snake_case)]
 //! The dynamics core agrees with Pinocchio 4.1 (fixtures made by
 //! `tests/fixtures/make_pinocchio_fixtures.py` from the repo's own URDFs)
-//! to 1e-9, on seeded random states and q = 0, for the UR5 and two other
-//! robots (a 7-joint arm with unaligned axes, a tree with a prismatic joint).
+//! to 1e-9, on seeded random states and q = 0, for the UR5, two other
+//! robots (a 7-joint arm with unaligned axes, a tree with a prismatic joint)
+//! and the Franka Panda of example-robot-data (9 joints, and 7 with its
+//! fingers locked as Pinocchio's reduced model).
 
 mod common;
+#[path = "common/robot_data.rs"]
+mod robot_data;
 
 use common::*;
 use nalgebra::Matrix6xX;
@@ -16,7 +20,24 @@ const TOL: f64 = 1e-9;
 fn check_robot(fixture_name: &str) {
     let fx = load_fixture(fixture_name);
     assert_eq!(fx.pinocchio_version, "4.1.0");
-    let model = Model::from_urdf_file(repo_path(&fx.urdf)).expect("model");
+    // A URDF of example-robot-data is read from the installed package (the
+    // version the fixture was made from is checked), or the test skips.
+    let urdf = match fx.urdf.strip_prefix("example-robot-data:") {
+        Some(rel) => {
+            let Some(dir) = robot_data::robot_data().filter(|d| d.join(rel).is_file()) else {
+                eprintln!("SKIPPED {fixture_name}: example-robot-data is not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+                return;
+            };
+            let version = fx.example_robot_data_version.as_deref().expect("version recorded");
+            let installed = std::fs::read_to_string(dir.join("package.xml")).unwrap();
+            assert!(installed.contains(&format!("<version>{version}</version>")), "fixture made from example-robot-data {version}, another is installed");
+            dir.join(rel)
+        }
+        None => repo_path(&fx.urdf),
+    };
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let robot = urdf_rs::read_from_string(&text).expect("urdf");
+    let model = Model::from_urdf_locked(&robot, &fx.locked_joints).expect("model");
     assert_eq!(model.joint_names(), fx.joint_names.as_slice(), "joint order");
     assert_close_slice("gravity", model.gravity.as_slice(), &fx.gravity, 0.0);
     let mut data = Data::new(&model);
@@ -84,6 +105,16 @@ fn ur5_matches_pinocchio() {
 #[test]
 fn arm7_matches_pinocchio() {
     check_robot("arm7_pinocchio.json");
+}
+
+#[test]
+fn panda_matches_pinocchio() {
+    check_robot("panda_pinocchio.json");
+}
+
+#[test]
+fn panda_with_locked_fingers_matches_pinocchios_reduced_model() {
+    check_robot("panda_locked_pinocchio.json");
 }
 
 #[test]

@@ -45,6 +45,12 @@ pub struct Fixture {
     pub cases: Vec<Case>,
     pub lab_q0: Option<Case>,
     pub lab_q0_current: Option<Case>,
+    /// Joints Pinocchio's reduced model locked at 0 (the runner's `lock_joints`).
+    #[serde(default)]
+    pub locked_joints: Vec<String>,
+    /// For a URDF read from example-robot-data: the package's version.
+    #[serde(default)]
+    pub example_robot_data_version: Option<String>,
 }
 
 pub fn load_fixture(name: &str) -> Fixture {
