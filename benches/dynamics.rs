@@ -1,7 +1,10 @@
 #![allow(non_snake_case)]
-//! Dynamics benchmarks on the UR5, cycling through 1000 seeded random
-//! states. Compare with Pinocchio's C++ in the same run by
-//! `scripts/bench_compare.sh`, which prints the ratios.
+//! Dynamics benchmarks on the UR5 (group `dynamics`) and, when
+//! `EXAMPLE_ROBOT_DATA` names the installed example-robot-data folder, on
+//! its Franka Panda with all 9 joints (group `dynamics_panda`, frame
+//! `panda_hand_tcp`), cycling through 1000 seeded random states. Compare
+//! with Pinocchio's C++ in the same run by `scripts/bench_compare.sh`, which
+//! sets the variable and prints the ratios on both arms.
 
 use std::hint::black_box;
 
@@ -11,13 +14,13 @@ use task_space_control::algorithms::*;
 use task_space_control::{cli, Data, Model};
 
 struct States {
-    q: Vec<[f64; 6]>,
-    v: Vec<[f64; 6]>,
-    a: Vec<[f64; 6]>,
-    tau: Vec<[f64; 6]>,
+    q: Vec<Vec<f64>>,
+    v: Vec<Vec<f64>>,
+    a: Vec<Vec<f64>>,
+    tau: Vec<Vec<f64>>,
 }
 
-fn states(n: usize) -> States {
+fn states(n: usize, nv: usize) -> States {
     let mut s: u64 = 42;
     let mut next = move |lo: f64, hi: f64| {
         s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -27,21 +30,28 @@ fn states(n: usize) -> States {
         z ^= z >> 31;
         lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
     };
-    let mut gen = |lo: f64, hi: f64| -> Vec<[f64; 6]> {
-        (0..n).map(|_| std::array::from_fn(|_| next(lo, hi))).collect()
-    };
+    let mut gen = |lo: f64, hi: f64| -> Vec<Vec<f64>> { (0..n).map(|_| (0..nv).map(|_| next(lo, hi)).collect()).collect() };
     let pi = std::f64::consts::PI;
     States { q: gen(-pi, pi), v: gen(-2.0, 2.0), a: gen(-5.0, 5.0), tau: gen(-20.0, 20.0) }
 }
 
 fn bench(c: &mut Criterion) {
-    let model = Model::from_urdf_str(cli::UR5_URDF).expect("UR5");
-    let mut data = Data::new(&model);
-    let ee = model.frame_id("ee_link").expect("ee_link");
+    let ur5 = Model::from_urdf_str(cli::UR5_URDF).expect("UR5");
+    bench_robot(c, "dynamics", &ur5, "ee_link");
+    if let Ok(dir) = std::env::var("EXAMPLE_ROBOT_DATA") {
+        let panda = Model::from_urdf_file(std::path::Path::new(&dir).join("robots/panda_description/urdf/panda.urdf")).expect("Panda");
+        bench_robot(c, "dynamics_panda", &panda, "panda_hand_tcp");
+    }
+}
+
+fn bench_robot(c: &mut Criterion, group: &str, model: &Model, frame: &str) {
+    let mut data = Data::new(model);
+    let ee = model.frame_id(frame).expect("frame");
     let mut J = Matrix6xX::zeros(model.nv);
-    let s = states(1000);
+    let s = states(1000, model.nv);
     let n = s.q.len();
-    let mut g = c.benchmark_group("dynamics");
+    let model = model.clone();
+    let mut g = c.benchmark_group(group);
     let mut k = 0usize;
     let mut next = || {
         k = (k + 1) % n;

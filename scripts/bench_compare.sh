@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Compare the Rust dynamics benchmarks (cargo bench --bench dynamics) with
-# Pinocchio's C++ implementation of the same operations on the UR5, and print
-# a Markdown table: operation | Rust ns | Pinocchio C++ ns | ratio.
+# Pinocchio's C++ implementation of the same operations on the UR5 (6 joints)
+# and on the Franka Panda of example-robot-data (9 joints: 7 revolute, 2
+# prismatic fingers; installed by scripts/install_robot_data.sh), and print a
+# Markdown table per arm (operation | Rust ns | Pinocchio C++ ns | ratio) and
+# one of how each side's cost grows from 6 to 9 joints.
 #
 # Usage: scripts/bench_compare.sh            (from anywhere)
 # Environment:
@@ -39,6 +42,10 @@ mkdir -p "$BUILD"
 
 OPS="fk_frame_jacobian jdot_qdot crba rnea aba nle gravity all_terms"
 URDF="$REPO/urdf/ur5.urdf"
+# The Panda: read from the installed example-robot-data (never copied here).
+EXAMPLE_ROBOT_DATA="$("$REPO/scripts/install_robot_data.sh")"
+export EXAMPLE_ROBOT_DATA
+PANDA_URDF="$EXAMPLE_ROBOT_DATA/robots/panda_description/urdf/panda.urdf"
 
 # ---------------------------------------------------------------- Pinocchio
 cmeel_prefix() {
@@ -104,8 +111,9 @@ run_cpp() {
     mv "$exe.tmp" "$exe"
     echo "$want" >"$stamp"
   fi
-  echo ">> running the Pinocchio C++ bench" >&2
+  echo ">> running the Pinocchio C++ bench (UR5, Panda)" >&2
   "$exe" "$URDF" ee_link >"$BUILD/pinocchio$SUFFIX.json"
+  "$exe" "$PANDA_URDF" panda_hand_tcp >"$BUILD/pinocchio_panda$SUFFIX.json"
 }
 
 # ---------------------------------------------------------------- Rust
@@ -130,13 +138,13 @@ run_rust() {
 [ "${SKIP_CPP:-0}" = 1 ] || run_cpp
 
 # ---------------------------------------------------------------- table
-"$PYTHON" - "$RUST_TARGET_DIR/criterion/dynamics" "$BUILD/pinocchio$SUFFIX.json" "$NATIVE" $OPS <<'EOF'
+"$PYTHON" - "$RUST_TARGET_DIR/criterion" "$BUILD/pinocchio$SUFFIX.json" "$BUILD/pinocchio_panda$SUFFIX.json" "$NATIVE" $OPS <<'EOF'
 import json, os, platform, sys
 
-crit_dir, pin_json, native, ops = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
+crit_dir, pin_json, pin_panda_json, native, ops = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:]
 
-def rust_ns(op):
-    path = os.path.join(crit_dir, op, "new", "estimates.json")
+def rust_ns(group, op):
+    path = os.path.join(crit_dir, group, op, "new", "estimates.json")
     try:
         with open(path) as f:
             est = json.load(f)
@@ -147,11 +155,12 @@ def rust_ns(op):
             return float(est[key]["point_estimate"])
     return None
 
-try:
-    with open(pin_json) as f:
-        pin = json.load(f)
-except (OSError, ValueError):
-    pin = {}
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return {}
 
 cpu = platform.processor() or platform.machine()
 try:
@@ -164,13 +173,28 @@ except OSError:
     pass
 
 fmt = lambda x: "–" if x is None else f"{x:.1f}"
-print(f"UR5, frame ee_link; CPU: {cpu}; native: {'yes' if native == '1' else 'no'}; "
+div = lambda a, b: f"{a / b:.2f}" if a is not None and b else "–"
+arms = [("UR5 (6 joints), frame ee_link", "dynamics", load(pin_json)),
+        ("Panda (9 joints), frame panda_hand_tcp", "dynamics_panda", load(pin_panda_json))]
+print(f"CPU: {cpu}; native: {'yes' if native == '1' else 'no'}; "
       "time per call (Rust: criterion median; C++: median of batches)")
+times = {}
+for title, group, pin in arms:
+    print()
+    print(title)
+    print()
+    print("| operation | Rust ns | Pinocchio C++ ns | ratio (Rust/Pinocchio) |")
+    print("|---|---:|---:|---:|")
+    for op in ops:
+        r, p = rust_ns(group, op), pin.get(op)
+        times[(group, op)] = (r, p)
+        print(f"| {op} | {fmt(r)} | {fmt(p)} | {div(r, p)} |")
 print()
-print("| operation | Rust ns | Pinocchio C++ ns | ratio (Rust/Pinocchio) |")
-print("|---|---:|---:|---:|")
+print("Growth from 6 to 9 joints (Panda time / UR5 time)")
+print()
+print("| operation | Rust | Pinocchio C++ |")
+print("|---|---:|---:|")
 for op in ops:
-    r, p = rust_ns(op), pin.get(op)
-    ratio = f"{r / p:.2f}" if r is not None and p else "–"
-    print(f"| {op} | {fmt(r)} | {fmt(p)} | {ratio} |")
+    (r6, p6), (r9, p9) = times[("dynamics", op)], times[("dynamics_panda", op)]
+    print(f"| {op} | {div(r9, r6)} | {div(p9, p6)} |")
 EOF

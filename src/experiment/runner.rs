@@ -43,7 +43,16 @@ pub struct RunOutcome {
 impl Experiment {
     /// Builds the exercise for `model`; checks the whole configuration.
     pub fn new(model: Model, config: ExperimentConfig) -> Result<Self> {
-        let session = ControlSession::new(model, config)?;
+        Self::from_session(ControlSession::new(model, config)?)
+    }
+
+    /// Builds the exercise around a controller of the caller's own
+    /// ([`ControlSession::with_controller`]).
+    pub fn with_controller(model: Model, config: ExperimentConfig, controller: Box<dyn crate::control::Controller>) -> Result<Self> {
+        Self::from_session(ControlSession::with_controller(model, config, controller)?)
+    }
+
+    fn from_session(session: ControlSession) -> Result<Self> {
         let sim = Simulator::new(&session.model, session.task.frame, session.config.sim.clone())?;
         let state = SimState::at_rest(&session.config.q0);
         let width = lab_log_header(session.model.nv).len();

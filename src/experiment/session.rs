@@ -40,13 +40,22 @@ impl ControlSession {
     /// Builds the session; the state starts at q0 at rest.
     pub fn new(model: Model, config: ExperimentConfig) -> Result<Self> {
         config.validate(model.nv)?;
+        let controller = config.controller.build(&model, &config.q0)?;
+        Self::with_controller(model, config, controller)
+    }
+
+    /// Builds the session around a controller of the caller's own (any
+    /// [`Controller`]); `config` gives everything else (references, q0,
+    /// frame, simulator). [`ControlSession::reconfigure`] replaces it by the
+    /// law `config.controller` names.
+    pub fn with_controller(model: Model, config: ExperimentConfig, mut controller: Box<dyn Controller>) -> Result<Self> {
+        config.validate(model.nv)?;
         let frame = model.frame_id(&config.frame)?;
         let mut task = TaskState::new(&model, frame);
         task.update(&model, &config.q0, &vec![0.0; model.nv])?;
         let (p0, R0) = (task.p, task.R);
         let position = config.position.build(p0)?;
         let orientation = config.orientation.build(R0)?;
-        let mut controller = config.controller.build(&model, &config.q0)?;
         controller.start(&model, &task)?;
         let n = model.nv;
         Ok(Self { model, config, task, controller, position, orientation, target: None, p0, R0, tau: DVector::zeros(n), last: None, ticked: false })
