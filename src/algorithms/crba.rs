@@ -30,7 +30,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::kinematics::{shift_inertia, with_joint, JointOps};
 use crate::error::Result;
-use crate::model::{tree, Data, JointConst, Model};
+use crate::model::{tree, Data, JointConst, Model, Rot3};
 use crate::spatial::{sin_cos, Force, OriginInertia, Se3};
 
 /// A composite inertia about the joint origin with the symmetric rotational
@@ -253,6 +253,59 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const TA: usize>(
     jo.to_parent(Y)
 }
 
+/// [`node_fast`] for a prismatic joint along the unit axis `a` (any
+/// direction) whose placement rotation is about coordinate axis K by
+/// (s, c) (the identity: s = 0, c = 1), with `t` the translation of
+/// `liMi` (placement translation + q·a in the parent's frame): F = Y·S =
+/// (m a, h × a), M[k, i] = a·f_k, and the columns and Y go up by the
+/// same rotation and shift as a revolute fast path (the Panda's fingers).
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), Y: &Crb, up: bool, Fs: &mut [[f64; 6]], col: &mut [f64]) -> Crb {
+    let h = Y.h;
+    let F = Col { f: [Y.m * a[0], Y.m * a[1], Y.m * a[2]], n: [h[1] * a[2] - h[2] * a[1], h[2] * a[0] - h[0] * a[2], h[0] * a[1] - h[1] * a[0]] };
+    let proj = |x: &[f64; 6]| a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
+    let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
+    let (M0, Mk) = col.split_first_mut().expect("joint i is in its subtree");
+    *M0 = a[0] * F.f[0] + a[1] * F.f[1] + a[2] * F.f[2];
+    if !up {
+        *F0 = col_to(&F);
+        for (m, x) in Mk.iter_mut().zip(Fk.iter()) {
+            *m = proj(x);
+        }
+        return *Y;
+    }
+    let jo = Fast::<K, 0, false, 3> { s, c, ps: 0.0, pc: 1.0, t };
+    *F0 = col_to(&jo.act(&F));
+    for (m, x) in Mk.iter_mut().zip(Fk.iter_mut()) {
+        *m = proj(x);
+        *x = col_to(&jo.act(&col_of(x)));
+    }
+    jo.to_parent(Y)
+}
+
+/// A joint without a revolute fast path: [`node_prismatic`] for a
+/// prismatic joint whose placement rotation is about a coordinate axis,
+/// else [`node_general`]; `liMi[i]` was set by `set_rotation`.
+#[inline(always)]
+fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], col: &mut [f64]) -> Crb {
+    let jc = &model.jconst[i];
+    if jc.revolute {
+        return node_general(model, liMi, i, Y, up, Fs, col);
+    }
+    let S = model.joints[i].motion_subspace();
+    let a = [S.v.x, S.v.y, S.v.z];
+    let tr = liMi[i].translation;
+    let t = [tr.x, tr.y, tr.z];
+    match jc.pl_rot {
+        Rot3::Identity => node_prismatic::<0>(a, t, (0.0, 1.0), Y, up, Fs, col),
+        Rot3::X(s, c) => node_prismatic::<0>(a, t, (s, c), Y, up, Fs, col),
+        Rot3::Y(s, c) => node_prismatic::<1>(a, t, (s, c), Y, up, Fs, col),
+        Rot3::Z(s, c) => node_prismatic::<2>(a, t, (s, c), Y, up, Fs, col),
+        Rot3::General(_) => node_general(model, liMi, i, Y, up, Fs, col),
+    }
+}
+
 /// [`node_fast`] for any joint, through `liMi[i]`.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
@@ -363,7 +416,7 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             jc.code,
             jc.t_axis,
             node_fast(jc, sc, &Y, up, Fs, col),
-            node_general(model, &data.liMi, i, &Y, up, Fs, col)
+            node_other(model, &data.liMi, i, &Y, up, Fs, col)
         );
         if !up {
             continue;
