@@ -245,9 +245,10 @@ impl ExperimentConfig {
                 }
             }
             "frame" => self.frame = value.to_string(),
+            "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
             _ => {
                 return Err(Error::Config(format!(
-                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits controller pseudo_inverse null_space frame)"
+                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits controller pseudo_inverse null_space frame lock_joints)"
                 )))
             }
         }
