@@ -108,6 +108,16 @@ impl fmt::Display for GainWarning {
 
 /// Whether a stiffness k and damping d on inertia m are held by the step
 /// dt: k dt² + d dt < 2m (the module's derivation).
+///
+/// ```
+/// use task_space_control::experiment::step_check::{largest_stable, step_is_stable};
+/// // A wrist of 1e-4 kg·m² at 1 ms holds a damping up to 0.2 N·m·s/rad:
+/// // the lab's Dq = 10 is fifty times too much, Dq = 0.1 is fine.
+/// assert!(!step_is_stable(1e-4, 0.0, 10.0, 1e-3));
+/// assert!(step_is_stable(1e-4, 1.0, 0.1, 1e-3));
+/// let (d_max, k_max) = largest_stable(1e-4, 0.0, 0.0, 1e-3);
+/// assert!((d_max - 0.2).abs() < 1e-12 && (k_max - 200.0).abs() < 1e-9);
+/// ```
 pub fn step_is_stable(m: f64, k: f64, d: f64, dt: f64) -> bool {
     k * dt * dt + d * dt < 2.0 * m
 }
