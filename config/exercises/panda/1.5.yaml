@@ -1,8 +1,8 @@
 # Lab 3, exercise 1.5 on the Franka Emika Panda (7 joints; the URDF's two
 # finger joints locked closed. From example-robot-data: `export EXAMPLE_ROBOT_DATA=$(scripts/install_robot_data.sh)`).
-# Cartesian PD + postural task, no gravity compensation: with one redundant
-# joint the postural task has a one-dimensional null space of its own
-# (the elbow's self-motion) besides the three the 3D task leaves free.
+# Cartesian PD + postural task, no gravity compensation. A 3D task leaves
+# the Panda four joint directions for the postural task (the UR5 three),
+# one of them the elbow's self-motion that even a 6D task leaves free.
 exercise: "panda-1.5"
 title: "Panda: Cartesian PD + postural task"
 urdf: "${EXAMPLE_ROBOT_DATA}/robots/panda_description/urdf/panda.urdf"
