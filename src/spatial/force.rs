@@ -4,7 +4,7 @@ use nalgebra::{Vector3, Vector6};
 /// origin of the frame it is expressed in.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Force {
-    /// Linear force [N].
+    /// Linear force \[N\].
     pub f: Vector3<f64>,
     /// Moment about the frame origin [N·m].
     pub n: Vector3<f64>,

@@ -7,9 +7,9 @@ use super::{cross, mat3_mul, mat3_vec, skew, Force, Motion, Se3};
 /// about the centre of mass, with that frame's axes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertia {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
-    /// Centre of mass [m].
+    /// Centre of mass \[m\].
     pub lever: Vector3<f64>,
     /// Rotational inertia about the centre of mass [kg·m²].
     pub inertia: Matrix3<f64>,
@@ -97,7 +97,7 @@ impl Inertia {
 /// centre-of-mass shift.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OriginInertia {
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub m: f64,
     /// First moment of mass m·c [kg·m].
     pub h: Vector3<f64>,

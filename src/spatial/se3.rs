@@ -9,7 +9,7 @@ use super::{cross, mat3_mul, mat3_tr_vec, mat3_vec, Force, Motion};
 pub struct Se3 {
     /// Rotation matrix, b to a.
     pub rotation: Matrix3<f64>,
-    /// Origin of b in a [m].
+    /// Origin of b in a \[m\].
     pub translation: Vector3<f64>,
 }
 
