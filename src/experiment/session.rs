@@ -47,6 +47,16 @@ impl ControlSession {
     /// Builds the session; the state starts at q0 at rest.
     pub fn new(model: Model, config: ExperimentConfig) -> Result<Self> {
         config.validate(model.nv)?;
+        let controller = config.controller.build(&model, &config.q0)?;
+        Self::with_controller(model, config, controller)
+    }
+
+    /// Builds the session around a controller of the caller's own (any
+    /// [`Controller`]); `config` gives everything else (references, q0,
+    /// frame, simulator). [`ControlSession::reconfigure`] replaces it by the
+    /// law `config.controller` names.
+    pub fn with_controller(model: Model, config: ExperimentConfig, controller: Box<dyn Controller>) -> Result<Self> {
+        config.validate(model.nv)?;
         let frame = model.frame_id(&config.frame)?;
         let mut task = TaskState::new(&model, frame);
         task.update(&model, &config.q0, &vec![0.0; model.nv])?;
@@ -54,7 +64,7 @@ impl ControlSession {
         let position = config.position.build(p0)?;
         let orientation = config.orientation.build(R0)?;
         let limiter = TorqueLimiter::new(&model, &config.limits, config.sim.dt)?;
-        let mut controller = TorqueLimited::new(config.controller.build(&model, &config.q0)?, limiter);
+        let mut controller = TorqueLimited::new(controller, limiter);
         controller.start(&model, &task)?;
         let monitor = JointLimitMonitor::new(&model);
         let n = model.nv;
