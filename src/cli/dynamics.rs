@@ -4,61 +4,34 @@
 use nalgebra::Matrix6xX;
 use serde_json::{json, Value};
 
-use super::{load_model, parse_vector};
+use super::load_model;
 use crate::algorithms::{aba, compute_all_terms, frame_classical_acceleration, frame_jacobian, frame_placement, rnea, ReferenceFrame};
 use crate::error::{Error, Result};
 use crate::{Data, Model};
 
-/// Parsed arguments of `dynamics`.
-#[derive(Debug, Default, Clone)]
+/// The arguments of `dynamics`. Vectors are comma separated, one entry per
+/// joint (`--q 0,-1,1,0.5,0,0.5`); a first entry may be negative
+/// (`--q -1,0,0,0,0,0`).
+#[derive(Debug, Clone, clap::Args)]
 pub struct DynamicsArgs {
-    /// Joint positions (required).
-    pub q: Vec<f64>,
-    /// Joint velocities (default 0).
-    pub v: Option<Vec<f64>>,
-    /// Joint accelerations: adds `rnea`.
-    pub a: Option<Vec<f64>>,
-    /// Joint torques: adds `aba`.
-    pub tau: Option<Vec<f64>>,
-    /// Frame name (default `ee_link`).
+    /// Joint positions.
+    #[arg(long = "q", value_name = "Q", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    pub q: ::std::vec::Vec<f64>,
+    /// Joint velocities [default: zeros].
+    #[arg(long = "v", value_name = "V", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    pub v: Option<::std::vec::Vec<f64>>,
+    /// Joint accelerations: adds `rnea`, the torques that give them.
+    #[arg(long = "a", value_name = "A", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    pub a: Option<::std::vec::Vec<f64>>,
+    /// Joint torques: adds `aba`, the accelerations they give.
+    #[arg(long = "tau", value_name = "T", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    pub tau: Option<::std::vec::Vec<f64>>,
+    /// The frame (a link or joint name).
+    #[arg(long, value_name = "NAME", default_value = "ee_link")]
     pub frame: String,
-    /// URDF file (default: the built-in UR5).
+    /// The robot's URDF [default: the built-in UR5].
+    #[arg(long, value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
     pub urdf: Option<String>,
-}
-
-impl DynamicsArgs {
-    /// Parses `--q Q [--v V] [--a A] [--tau T] [--frame NAME] [--urdf FILE]`
-    /// (also `--q=Q`).
-    pub fn parse(args: &[String]) -> Result<DynamicsArgs> {
-        let mut out = DynamicsArgs { frame: "ee_link".into(), ..Default::default() };
-        let mut q = None;
-        let mut k = 0;
-        while k < args.len() {
-            let (key, inline) = match args[k].split_once('=') {
-                Some((a, b)) if args[k].starts_with("--") => (a.to_string(), Some(b.to_string())),
-                _ => (args[k].clone(), None),
-            };
-            let value = match inline {
-                Some(v) => v,
-                None => {
-                    k += 1;
-                    args.get(k).cloned().ok_or_else(|| Error::InvalidInput(format!("{key} needs a value")))?
-                }
-            };
-            match key.as_str() {
-                "--q" => q = Some(parse_vector("--q", &value)?),
-                "--v" => out.v = Some(parse_vector("--v", &value)?),
-                "--a" => out.a = Some(parse_vector("--a", &value)?),
-                "--tau" => out.tau = Some(parse_vector("--tau", &value)?),
-                "--frame" => out.frame = value,
-                "--urdf" => out.urdf = Some(value),
-                other => return Err(Error::InvalidInput(format!("unknown option `{other}` for dynamics"))),
-            }
-            k += 1;
-        }
-        out.q = q.ok_or_else(|| Error::InvalidInput("dynamics needs --q".into()))?;
-        Ok(out)
-    }
 }
 
 fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(m: &nalgebra::Matrix<f64, R, C, S>) -> Vec<Vec<f64>> {

@@ -1,116 +1,134 @@
 //! `task_space_control run`: runs exercises offline and writes their logs,
 //! plots and metrics.
 
-use std::io::Write;
 use std::path::PathBuf;
 
-use super::load_model;
+use super::progress::Progress;
+use super::{load_model, reason};
 use crate::error::{Error, Result};
 use crate::experiment::config::preset_names;
 use crate::experiment::report::{summary_table, write_index, write_report, Report};
-use crate::experiment::{Experiment, ExperimentConfig};
+use crate::experiment::{Experiment, ExperimentConfig, PRESETS};
 
-/// Parsed arguments of `run`.
-#[derive(Debug, Clone, Default)]
+/// The arguments of `run`.
+#[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
-    /// Exercise names or YAML files (`all` expands to every preset).
+    /// Exercises to run: preset names (`list` shows them), `all` for every
+    /// preset, or YAML files of your own.
+    #[arg(value_name = "EXERCISE", required = true, value_parser = exercise_arg, value_hint = clap::ValueHint::FilePath)]
     pub exercises: Vec<String>,
-    /// Output folder (default `out`).
+    /// Output folder: DIR/EXERCISE/ for each exercise, DIR/index.md.
+    #[arg(long, value_name = "DIR", default_value = "out", value_hint = clap::ValueHint::DirPath)]
     pub out: PathBuf,
-    /// `NAME=VALUE` overrides applied to every exercise.
+    /// Override a preset value in every exercise (repeatable). NAME is one
+    /// of q0 kx dx ko do kq dq kp kd rho duration dt ext_force
+    /// ext_force_start torque_limits controller pseudo_inverse null_space
+    /// frame; vectors are comma separated, a 3-vector gain may be one
+    /// number.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = set_arg)]
     pub sets: Vec<String>,
-    /// URDF (default: the built-in UR5).
+    /// The robot's URDF [default: the built-in UR5].
+    #[arg(long, value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
     pub urdf: Option<String>,
-    /// No progress output.
+    /// Make the pre-run checks' warnings errors: nothing runs if one warns.
+    ///
+    /// The gain check before a run is not in this build yet: until it is,
+    /// no check reads this flag and it changes nothing.
+    // Carried for branch any-arm's gain check, which warns, and refuses
+    // with `strict`: its call site is marked in `run` below.
+    #[arg(long)]
+    pub strict: bool,
+    /// No progress or warnings on stderr (the summary table still goes to
+    /// stdout).
+    #[arg(long, short)]
     pub quiet: bool,
 }
 
+/// clap's parser of an exercise: `all`, a preset, or a YAML file that
+/// parses (the library reads it; this only refuses early, naming the
+/// argument).
+fn exercise_arg(name: &str) -> std::result::Result<String, String> {
+    if name == "all" {
+        return Ok(name.to_string());
+    }
+    ExperimentConfig::preset(name).map(|_| name.to_string()).map_err(|e| reason(&e))
+}
+
+/// clap's parser of a `--set NAME=VALUE`: the library applies it to a preset
+/// to see that the name is known and the value parses (an assignment's
+/// outcome does not depend on the preset). The string itself is what `run`
+/// applies to each exercise.
+fn set_arg(assignment: &str) -> std::result::Result<String, String> {
+    let (name, text) = PRESETS[0];
+    let mut probe = ExperimentConfig::from_yaml(text, name).map_err(|e| reason(&e))?;
+    probe.set(assignment).map(|_| assignment.to_string()).map_err(|e| reason(&e))
+}
+
 impl RunArgs {
-    /// Parses `EXERCISE... | all [--out DIR] [--set NAME=VALUE ...] [--urdf FILE] [--quiet]`.
-    pub fn parse(args: &[String]) -> Result<RunArgs> {
-        let mut out = RunArgs { out: PathBuf::from("out"), ..Default::default() };
-        let mut k = 0;
-        while k < args.len() {
-            let a = &args[k];
-            let value = |k: &mut usize| -> Result<String> {
-                *k += 1;
-                args.get(*k).cloned().ok_or_else(|| Error::InvalidInput(format!("{a} needs a value")))
-            };
-            match a.as_str() {
-                "--out" => out.out = PathBuf::from(value(&mut k)?),
-                "--set" => out.sets.push(value(&mut k)?),
-                "--urdf" => out.urdf = Some(value(&mut k)?),
-                "--quiet" | "-q" => out.quiet = true,
-                s if s.starts_with("--out=") => out.out = PathBuf::from(&s[6..]),
-                s if s.starts_with("--set=") => out.sets.push(s[6..].to_string()),
-                s if s.starts_with("--") => return Err(Error::InvalidInput(format!("unknown option `{s}` for run"))),
-                "all" => out.exercises.extend(preset_names().iter().map(|s| s.to_string())),
-                s => out.exercises.push(s.to_string()),
+    /// The exercises in order, `all` expanded to every preset.
+    pub fn exercise_names(&self) -> Vec<String> {
+        let mut names = Vec::new();
+        for e in &self.exercises {
+            if e == "all" {
+                names.extend(preset_names().iter().map(|s| s.to_string()));
+            } else {
+                names.push(e.clone());
             }
-            k += 1;
         }
-        if out.exercises.is_empty() {
-            return Err(Error::InvalidInput(format!("run needs exercises (one of: all {})", preset_names().join(" "))));
-        }
-        Ok(out)
+        names
     }
 }
 
-/// Runs every exercise; returns the reports. Prints progress to stderr and
-/// the summary table to stdout.
+/// Runs every exercise; returns the reports. Every exercise and override is
+/// checked before any runs. Prints progress to stderr (see
+/// [`super::progress`]) and the summary table to stdout.
 pub fn run(args: &RunArgs) -> Result<Vec<Report>> {
     let model = load_model(args.urdf.as_deref())?;
-    // Check every exercise and override before running any.
     let mut configs = Vec::new();
-    for name in &args.exercises {
-        let mut cfg = ExperimentConfig::preset(name)?;
+    for name in args.exercise_names() {
+        let mut cfg = ExperimentConfig::preset(&name)?;
         for s in &args.sets {
-            cfg.set(s).map_err(|e| Error::Config(format!("exercise {name}: {e}")))?;
+            cfg.set(s).map_err(|e| Error::Config(format!("exercise {name}: --set {s}: {}", reason(&e))))?;
         }
-        cfg.validate(model.nv).map_err(|e| Error::Config(format!("exercise {name}: {e}")))?;
+        cfg.validate(model.nv).map_err(|e| Error::Config(format!("exercise {name}: {}", reason(&e))))?;
         configs.push(cfg);
     }
+    // The pre-run checks go here, on every config before any exercise
+    // runs: each warns, or with `args.strict` fails the run (the gain check
+    // of branch any-arm; none yet on this branch).
+    let progress = Progress::new(args.quiet);
     let mut reports = Vec::new();
     let total = configs.len();
     for (i, cfg) in configs.into_iter().enumerate() {
         let name = cfg.exercise.clone();
         let title = cfg.title.clone();
         let orientation = cfg.controller.kind.is_6d();
+        let label = format!("[{}/{}] {name}", i + 1, total);
+        progress.start(&label, cfg.steps());
         let started = std::time::Instant::now();
         let mut exp = Experiment::new(model.clone(), cfg)?;
         let mut log = exp.new_log()?;
-        let quiet = args.quiet;
-        let outcome = exp.run(&mut log, |done, all| {
-            if !quiet {
-                eprint!("\r[{}/{}] {name}: {:>3}%", i + 1, total, done * 100 / all.max(1));
-                let _ = std::io::stderr().flush();
-            }
-        });
+        let outcome = exp.run(&mut log, |done, _| progress.step(done));
         let sim_time = started.elapsed();
         let dir = args.out.join(&name);
         let report = write_report(&log, &name, &title, orientation, outcome.diverged.as_deref(), &dir)?;
-        if !args.quiet {
-            eprintln!(
-                "\r[{}/{}] {name}: {} steps in {:.0} ms{} -> {}",
-                i + 1,
-                total,
-                outcome.steps,
-                sim_time.as_secs_f64() * 1e3,
-                outcome.diverged.as_ref().map(|d| format!(" (diverged: {d})")).unwrap_or_default(),
-                dir.display()
-            );
-            if let Some(w) = &report.warning {
-                eprintln!("warning: {w}");
-            }
+        progress.line(&format!(
+            "{label}: {} steps in {:.0} ms{} -> {}",
+            outcome.steps,
+            sim_time.as_secs_f64() * 1e3,
+            outcome.diverged.as_ref().map(|d| format!(" (diverged: {d})")).unwrap_or_default(),
+            dir.display()
+        ));
+        if let Some(w) = &report.warning {
+            progress.line(&format!("warning: {w}"));
         }
         reports.push(report);
     }
     if reports.len() > 1 {
         let index = write_index(&reports, &args.out)?;
-        if !args.quiet {
-            eprintln!("index: {}", index.display());
-        }
+        progress.line(&format!("index: {}", index.display()));
     }
+    progress.finish();
     print!("{}", summary_table(&reports));
     Ok(reports)
 }
