@@ -12,6 +12,15 @@
 #   ROS_HOSTNAME       localhost, unless ROS_IP or ROS_HOSTNAME is set, so that
 #                      nodes advertise the loopback address
 #   ROS_HOME           <target>/ros_home if unset (logs, test results)
+#   TSC_MESHES         true when example-robot-data is installed (found by
+#                      scripts/install_robot_data.sh --print; nothing is
+#                      installed here), its parent `share` folder then also on
+#                      ROS_PACKAGE_PATH so package://example_robot_descriptions
+#                      resolves; false otherwise. The launch files' `meshes`
+#                      arg defaults to it: the UR5 drawn with ur_description's
+#                      meshes (urdf/ur5_meshes.urdf) or with primitives
+#                      (urdf/ur5.urdf). Set TSC_MESHES=false before sourcing
+#                      to keep the primitives.
 # <target> is $CARGO_TARGET_DIR if set, else target/ in this repository.
 # shellcheck shell=bash
 
@@ -43,6 +52,16 @@ _tsc_prepend() {
 _tsc_prepend ROS_PACKAGE_PATH "$_tsc_repo"
 _tsc_prepend CMAKE_PREFIX_PATH "$_tsc_target/devel"
 
+if _tsc_robot_data="$("$_tsc_repo/scripts/install_robot_data.sh" --print 2> /dev/null)" && [ -n "$_tsc_robot_data" ]; then
+  _tsc_prepend ROS_PACKAGE_PATH "$(dirname "$_tsc_robot_data")"
+  export TSC_MESHES="${TSC_MESHES:-true}"
+else
+  if [ "${TSC_MESHES:-false}" != false ]; then
+    echo "setup.bash: example-robot-data is not installed (scripts/install_robot_data.sh installs it); TSC_MESHES=false, the UR5 is drawn with primitives" >&2
+  fi
+  export TSC_MESHES=false
+fi
+
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 if [ -z "${ROS_IP:-}" ] && [ -z "${ROS_HOSTNAME:-}" ]; then
   export ROS_HOSTNAME=localhost
@@ -54,4 +73,4 @@ if [ ! -x "$_tsc_target/devel/lib/task_space_control/sim_node" ]; then
 fi
 
 unset -f _tsc_prepend
-unset _tsc_repo _tsc_target
+unset _tsc_repo _tsc_target _tsc_robot_data

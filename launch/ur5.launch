@@ -22,6 +22,10 @@
                       wall-clock second (0: as fast as the loop goes)
     use_sim_time      nodes (RViz, robot_state_publisher) follow /clock
     rviz              start RViz with rviz/ur5.rviz
+    meshes            draw the UR5 with ur_description's meshes
+                      (urdf/ur5_meshes.urdf, needs example-robot-data) or
+                      with primitives (urdf/ur5.urdf); default $TSC_MESHES,
+                      which setup.bash sets (launch/description.launch)
 
   exercise, controller, sim and mode reach the nodes as private parameters
   (~exercise, ~controller, ~sim, ~mode), always as strings. While it runs,
@@ -38,9 +42,13 @@
   <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="true"/>
   <arg name="rviz_conf" default="$(find task_space_control)/rviz/ur5.rviz"/>
+  <arg name="meshes" default="$(optenv TSC_MESHES false)"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
-  <param name="robot_description" textfile="$(find task_space_control)/urdf/ur5.urdf"/>
+  <include file="$(find task_space_control)/launch/description.launch">
+    <arg name="robot_name" value="ur5"/>
+    <arg name="meshes" value="$(arg meshes)"/>
+  </include>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
 

@@ -4,7 +4,8 @@
 #   scripts/test.sh
 #
 # 1. installs what the tests need on a fresh Debian 12 machine: Debian's ROS 1
-#    packages and a font for the plots (apt-get, as root or through sudo);
+#    packages and a font for the plots (apt-get, as root or through sudo),
+#    and example-robot-data, the UR5's meshes (pip);
 # 2. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner), which need no ROS;
 # 3. builds the ROS nodes and runs every rostest in tests/ros/.
@@ -26,6 +27,10 @@ if ! dpkg-query -W -f='${db:Status-Status}\n' fonts-dejavu-core 2>/dev/null | gr
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends fonts-dejavu-core || \
     echo "test.sh: fonts-dejavu-core not installed; plots will have no text" >&2
 fi
+
+# example-robot-data (pip): ur_description's UR5 meshes, read by
+# tests/ur5_meshes.rs and tests/ros/meshes.test.
+scripts/install_robot_data.sh > /dev/null
 
 echo "=== cargo test (release)"
 cargo test --release --locked
