@@ -5,6 +5,9 @@
 #   scripts/rviz_screenshot.sh LAUNCH_FILE OUT.png [roslaunch args...]
 #   scripts/rviz_screenshot.sh launch/visualize.launch shot.png test_joints:=true
 #   scripts/rviz_screenshot.sh launch/ur5.launch shot.png mode:=realtime
+#   scripts/rviz_screenshot.sh launch/ur5.launch shot.png meshes:=false
+# (the UR5 has ur_description's meshes when setup.bash finds
+# example-robot-data, the primitives otherwise or with meshes:=false)
 #
 # Environment: TSC_SHOT_WAIT  seconds between start and screenshot (default 12)
 #              TSC_SHOT_SIZE  screen size (default 1280x800)
@@ -14,7 +17,7 @@
 set -euo pipefail
 
 if [ "$#" -lt 2 ]; then
-  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 launch="$1"
