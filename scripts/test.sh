@@ -28,9 +28,9 @@ if ! dpkg-query -W -f='${db:Status-Status}\n' fonts-dejavu-core 2>/dev/null | gr
     echo "test.sh: fonts-dejavu-core not installed; plots will have no text" >&2
 fi
 
-# example-robot-data (pip): ur_description's UR5 meshes, read by
-# tests/ur5_meshes.rs and tests/ros/meshes.test.
-scripts/install_robot_data.sh > /dev/null
+# example-robot-data (pip): the Panda tests read its URDF; tests/ur5_meshes.rs
+# and tests/ros/meshes.test, ur_description's UR5 meshes.
+export EXAMPLE_ROBOT_DATA="$(scripts/install_robot_data.sh)"
 
 echo "=== cargo test (release)"
 cargo test --release --locked

@@ -137,9 +137,8 @@ fn readme_run_a_yaml_file_of_ones_own() {
 }
 
 #[test]
-fn readme_run_with_urdf_file_and_strict_equals_the_built_in_model() {
-    // run EX --urdf FILE (urdf/ur5.urdf is the built-in UR5) and --strict,
-    // which is accepted; no pre-run check reads it yet.
+fn readme_run_with_urdf_file_equals_the_built_in_model() {
+    // run EX --urdf FILE (urdf/ur5.urdf is the built-in UR5)
     let dir = tmpdir("urdf");
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/ur5.urdf");
     ok(&["run", "2.1", "--quiet", "--set", "duration=0.2"], Some(&dir.join("built_in")));
@@ -147,6 +146,25 @@ fn readme_run_with_urdf_file_and_strict_equals_the_built_in_model() {
     let a = std::fs::read_to_string(dir.join("built_in/2.1/log.csv")).unwrap();
     let b = std::fs::read_to_string(dir.join("file/2.1/log.csv")).unwrap();
     assert_eq!(a, b);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn readme_run_strict_makes_the_gain_check_an_error() {
+    // Dq = 40 is more damping than the 1 ms step holds on wrist 3 (its
+    // inertia 1.59e-2: d·dt < 2·inertia): a warning naming it, the run goes
+    // on; with --strict nothing runs.
+    let dir = tmpdir("strict");
+    let out = ok(&["run", "2.1", "--set", "dq=40", "--set", "duration=0.1"], Some(&dir.join("warn")));
+    let err = stderr(&out);
+    assert!(err.lines().next().unwrap().starts_with("warning: exercise 2.1: gain `dq` = 40 on joint `wrist_3_joint`"), "{err}");
+    assert!(dir.join("warn/2.1/log.csv").is_file());
+    let out = bin().args(["run", "2.1", "--strict", "--set", "dq=40", "--set", "duration=0.1", "--out"]).arg(dir.join("strict")).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--strict: exercise 2.1: gain `dq` = 40 on joint `wrist_3_joint`"), "{}", stderr(&out));
+    assert!(!dir.join("strict").exists(), "nothing ran");
+    // The lab's own gains pass the check: --strict runs them.
+    ok(&["run", "2.1", "--strict", "--quiet", "--set", "duration=0.1"], Some(&dir.join("lab")));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -392,7 +410,7 @@ fn a_value_wrong_for_the_model_or_the_exercise_is_one_line_naming_it() {
         (vec!["dynamics", "--q", "0,0,0,0,0,0", "--frame", "hand"], "unknown frame `hand`"),
         (vec!["dynamics", "--q", "0,0,0,0,0,0", "--v", "1"], "--v has length 1"),
         (vec!["dynamics", "--q", "0,0,0,0,0,0", "--urdf", "/no/such.urdf"], "/no/such.urdf"),
-        (vec!["run", "2.1", "--set", "q0=1,2,3"], "exercise 2.1: `q0`"),
+        (vec!["run", "2.1", "--set", "q0=1,2,3"], "exercise 2.1: `q0` has 3 entries, expected 6"),
         (vec!["run", "2.1", "--set", "kx=-5"], "gain `kx`"),
         (vec!["run", "2.1", "--urdf", "/no/such.urdf"], "/no/such.urdf"),
     ] {

@@ -5,10 +5,11 @@
 //! meshes ur_description draws, where ur_description puts them.
 
 mod common;
-
-use std::path::PathBuf;
+#[path = "common/robot_data.rs"]
+mod robot_data;
 
 use common::{repo_path, Rng};
+use robot_data::robot_data;
 use nalgebra::Matrix6xX;
 use task_space_control::algorithms::{aba, compute_all_terms, frame_classical_acceleration, frame_jacobian, rnea, update_frame_placements, ReferenceFrame};
 use task_space_control::{Data, Model};
@@ -79,19 +80,14 @@ fn the_mesh_description_gives_the_same_kinematics_and_dynamics_at_random_states(
     }
 }
 
-/// The installed example-robot-data folder, as `scripts/install_robot_data.sh
-/// --print` finds it (`scripts/test.sh` installs it).
-fn robot_data() -> PathBuf {
-    let out = std::process::Command::new(repo_path("scripts/install_robot_data.sh")).arg("--print").output().expect("scripts/install_robot_data.sh");
-    assert!(out.status.success(), "example-robot-data is not installed: run scripts/install_robot_data.sh (scripts/test.sh does)");
-    PathBuf::from(String::from_utf8_lossy(&out.stdout).trim())
-}
-
 const OURS: &str = "package://example_robot_descriptions/";
 
 #[test]
 fn the_visuals_are_ur_descriptions_meshes_placed_as_ur_description_places_them() {
-    let data = robot_data();
+    let Some(data) = robot_data() else {
+        eprintln!("SKIPPED visuals against ur_description: example-robot-data is not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+        return;
+    };
     let theirs = urdf_rs::read_file(data.join("robots/ur_description/urdf/ur5_robot.urdf")).expect("ur_description's ur5_robot.urdf");
     let ours = urdf_rs::read_file(repo_path("urdf/ur5_meshes.urdf")).unwrap();
     let mut meshes = 0;
@@ -126,6 +122,10 @@ fn the_visuals_are_ur_descriptions_meshes_placed_as_ur_description_places_them()
 
 #[test]
 fn the_package_xml_of_robot_data_names_the_package_the_description_uses() {
-    let xml = std::fs::read_to_string(robot_data().join("package.xml")).unwrap();
+    let Some(data) = robot_data() else {
+        eprintln!("SKIPPED package.xml of example-robot-data: not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+        return;
+    };
+    let xml = std::fs::read_to_string(data.join("package.xml")).unwrap();
     assert!(xml.contains("<name>example_robot_descriptions</name>"), "{xml}");
 }

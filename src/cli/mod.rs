@@ -48,6 +48,20 @@ pub fn load_model(urdf: Option<&str>) -> Result<crate::Model> {
     }
 }
 
+/// Loads the model from a URDF file (or the built-in UR5) with the joints
+/// named in `locked` made fixed at zero ([`crate::Model::from_urdf_locked`]).
+pub fn load_model_locked(urdf: Option<&str>, locked: &[String]) -> Result<crate::Model> {
+    if locked.is_empty() {
+        return load_model(urdf);
+    }
+    let text = match urdf {
+        Some(path) => std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?,
+        None => UR5_URDF.to_string(),
+    };
+    let robot = urdf_rs::read_from_string(&text).map_err(|e| Error::UrdfParse(e.to_string()))?;
+    crate::Model::from_urdf_locked(&robot, locked)
+}
+
 /// A library error's message without the kind in front (`invalid
 /// configuration: `), for messages that already say where it came from.
 fn reason(e: &Error) -> String {

@@ -4,11 +4,11 @@
 use std::path::PathBuf;
 
 use super::progress::Progress;
-use super::{load_model, reason};
+use super::{load_model_locked, reason};
 use crate::error::{Error, Result};
 use crate::experiment::config::preset_names;
 use crate::experiment::report::{summary_table, write_index, write_report, Report};
-use crate::experiment::{Experiment, ExperimentConfig, PRESETS};
+use crate::experiment::{check_gains, Experiment, ExperimentConfig, PRESETS};
 
 /// The arguments of `run`.
 #[derive(Debug, Clone, clap::Args)]
@@ -20,26 +20,30 @@ pub struct RunArgs {
     /// Output folder: DIR/EXERCISE/ for each exercise, DIR/index.md.
     #[arg(long, value_name = "DIR", default_value = "out", value_hint = clap::ValueHint::DirPath)]
     pub out: PathBuf,
-    /// Override a preset value in every exercise (repeatable). NAME is one
-    /// of q0 kx dx ko do kq dq kp kd rho duration dt ext_force
-    /// ext_force_start torque_limits controller pseudo_inverse null_space
-    /// frame; vectors are comma separated, a 3-vector gain may be one
-    /// number.
+    /// Override a preset value in every exercise (repeatable): NAME is a
+    /// setting such as q0, kx, dx, ko, do, kq, dq, rho, duration, dt,
+    /// ext_force, controller, pseudo_inverse, null_space or frame (an
+    /// unknown NAME is refused with the full list); vectors are comma
+    /// separated, a 3-vector gain may be one number.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = set_arg)]
     pub sets: Vec<String>,
-    /// The robot's URDF [default: the built-in UR5].
+    /// The robot's URDF, any serial arm [default: the preset's `urdf:`, else
+    /// the built-in UR5].
+    ///
+    /// Give its controlled link with --set frame=LINK and its posture with
+    /// --set q0=... (one entry per joint).
     #[arg(long, value_name = "FILE", value_hint = clap::ValueHint::FilePath)]
     pub urdf: Option<String>,
-    /// Make the pre-run checks' warnings errors: nothing runs if one warns.
+    /// A gain beyond what the step holds is an error, not a warning.
     ///
-    /// The gain check before a run is not in this build yet: until it is,
-    /// no check reads this flag and it changes nothing.
-    // Carried for branch any-arm's gain check, which warns, and refuses
-    // with `strict`: its call site is marked in `run` below.
+    /// Before a run the gains are checked against the step dt at M(q0) and
+    /// Λ(q0): a damping or stiffness the step cannot hold is a warning
+    /// naming the gain, joint or axis and the largest stable value; with
+    /// --strict it is an error and nothing runs.
     #[arg(long)]
     pub strict: bool,
-    /// No progress or warnings on stderr (the summary table still goes to
-    /// stdout).
+    /// No progress on stderr (the gain warnings still show; the summary
+    /// table goes to stdout).
     #[arg(long, short)]
     pub quiet: bool,
 }
@@ -83,30 +87,36 @@ impl RunArgs {
 /// checked before any runs. Prints progress to stderr (see
 /// [`super::progress`]) and the summary table to stdout.
 pub fn run(args: &RunArgs) -> Result<Vec<Report>> {
-    let model = load_model(args.urdf.as_deref())?;
+    // Every exercise and override, and its gains against the step, checked
+    // before any runs. `--urdf` wins over a preset's `urdf:`.
     let mut configs = Vec::new();
     for name in args.exercise_names() {
+        let ctx = |e: Error| Error::Config(format!("exercise {name}: {}", reason(&e)));
         let mut cfg = ExperimentConfig::preset(&name)?;
         for s in &args.sets {
             cfg.set(s).map_err(|e| Error::Config(format!("exercise {name}: --set {s}: {}", reason(&e))))?;
         }
-        cfg.validate(model.nv).map_err(|e| Error::Config(format!("exercise {name}: {}", reason(&e))))?;
-        configs.push(cfg);
+        let model = load_model_locked(args.urdf.as_deref().or(cfg.urdf.as_deref()), &cfg.lock_joints).map_err(ctx)?;
+        let warnings: Vec<String> = check_gains(&model, &cfg).map_err(ctx)?.iter().map(|w| format!("exercise {name}: {w}")).collect();
+        if args.strict && !warnings.is_empty() {
+            return Err(Error::Config(format!("--strict: {}", warnings.join("; "))));
+        }
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
+        configs.push((model, cfg));
     }
-    // The pre-run checks go here, on every config before any exercise
-    // runs: each warns, or with `args.strict` fails the run (the gain check
-    // of branch any-arm; none yet on this branch).
     let progress = Progress::new(args.quiet);
     let mut reports = Vec::new();
     let total = configs.len();
-    for (i, cfg) in configs.into_iter().enumerate() {
+    for (i, (model, cfg)) in configs.into_iter().enumerate() {
         let name = cfg.exercise.clone();
         let title = cfg.title.clone();
         let orientation = cfg.controller.kind.is_6d();
         let label = format!("[{}/{}] {name}", i + 1, total);
         progress.start(&label, cfg.steps());
         let started = std::time::Instant::now();
-        let mut exp = Experiment::new(model.clone(), cfg)?;
+        let mut exp = Experiment::new(model, cfg)?;
         let mut log = exp.new_log()?;
         let outcome = exp.run(&mut log, |done, _| progress.step(done));
         let sim_time = started.elapsed();
