@@ -4,7 +4,8 @@
 #   scripts/test.sh
 #
 # 1. installs what the tests need on a fresh Debian 12 machine: Debian's ROS 1
-#    packages and a font for the plots (apt-get, as root or through sudo);
+#    packages and a font for the plots (apt-get, as root or through sudo),
+#    and example-robot-data, the UR5's meshes (pip);
 # 2. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner), which need no ROS;
 # 3. builds the ROS nodes and runs every rostest in tests/ros/.
@@ -27,7 +28,10 @@ if ! dpkg-query -W -f='${db:Status-Status}\n' fonts-dejavu-core 2>/dev/null | gr
     echo "test.sh: fonts-dejavu-core not installed; plots will have no text" >&2
 fi
 
-export EXAMPLE_ROBOT_DATA="$(scripts/install_robot_data.sh)"  # the Panda tests read its URDF
+# example-robot-data (pip): the Panda tests read its URDF; tests/ur5_meshes.rs
+# and tests/ros/meshes.test, ur_description's UR5 meshes.
+export EXAMPLE_ROBOT_DATA="$(scripts/install_robot_data.sh)"
+
 echo "=== cargo test (release)"
 cargo test --release --locked
 
