@@ -16,6 +16,15 @@
 //! * [`LiveConfig`] — the controller node's parameters as `NAME = VALUE`
 //!   settings turned into an [`ExperimentConfig`], each bad one refused on
 //!   its own with a message naming it.
+//! * [`InputError`] / [`InputKind`] — what a refused message was (empty,
+//!   missing, unknown or repeated joint, a short field, NaN/Inf, beyond the
+//!   [`StateBounds`]), counted by class in a node's `~status`
+//!   ([`Refusals`]); [`check_wrench`] for `/wrench` (`~max_wrench`).
+//! * [`apply_setting`] — the one validation path of a setting changed
+//!   while running (parse, then the whole configuration checked).
+//! * [`StaleWatch`] — the controller's watchdog on its states
+//!   (`~state_timeout`); [`ControlEndpoint::restart_on_next_state`] resumes
+//!   bumplessly from the state that comes back.
 //! * [`CycleStats`] — the simulator node's timing for the speed bench
 //!   (`~stats_file`): state-to-command latency and missed cycles, without
 //!   allocating while it records.
@@ -28,6 +37,73 @@ use crate::error::{Error, Result};
 use crate::experiment::{ControlSession, ExperimentConfig};
 use crate::sim::JointImpedance;
 
+/// The class of a refused input, for the nodes' counters in `~status`
+/// (each refusal also carries a message naming the problem).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum InputKind {
+    /// No names and no values at all.
+    Empty,
+    /// A model joint absent from the message.
+    MissingJoint,
+    /// A name given twice.
+    DuplicateJoint,
+    /// A name the model does not have, where a model joint is missing.
+    UnknownJoint,
+    /// A field whose length is not the name list's.
+    ShortField,
+    /// A NaN or infinite value.
+    NonFinite,
+    /// A joint position or velocity beyond the sanity bounds.
+    BeyondBound,
+    /// The controller failed on an otherwise good state.
+    ControllerFailed,
+}
+
+impl InputKind {
+    /// The name used in `~status` counters and logs.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            InputKind::Empty => "empty_message",
+            InputKind::MissingJoint => "missing_joint",
+            InputKind::DuplicateJoint => "duplicate_joint",
+            InputKind::UnknownJoint => "unknown_joint",
+            InputKind::ShortField => "short_field",
+            InputKind::NonFinite => "non_finite",
+            InputKind::BeyondBound => "beyond_sanity_bound",
+            InputKind::ControllerFailed => "controller_failed",
+        }
+    }
+}
+
+/// A refused message: its class and what was wrong, by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError {
+    /// The class (a `~status` counter).
+    pub kind: InputKind,
+    /// What was wrong, naming the joint, field or value.
+    pub detail: String,
+}
+
+impl InputError {
+    fn new(kind: InputKind, detail: String) -> Self {
+        Self { kind, detail }
+    }
+}
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} ({})", self.detail, self.kind.as_str())
+    }
+}
+
+impl std::error::Error for InputError {}
+
+impl From<InputError> for Error {
+    fn from(e: InputError) -> Self {
+        Error::InvalidInput(e.to_string())
+    }
+}
+
 /// Where each model joint sits in a message's name list.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct JointMap {
@@ -36,18 +112,33 @@ pub struct JointMap {
 }
 
 impl JointMap {
-    /// Matches `model_names` (coordinate order) in `msg_names`; an absent
-    /// joint is an error naming it. Extra names in the message are ignored.
-    pub fn new(model_names: &[String], msg_names: &[String]) -> Result<Self> {
-        let index = model_names
-            .iter()
-            .map(|n| {
-                msg_names
-                    .iter()
-                    .position(|m| m == n)
-                    .ok_or_else(|| Error::InvalidInput(format!("joint state has no joint `{n}` (names: {msg_names:?})")))
-            })
-            .collect::<Result<Vec<_>>>()?;
+    /// Matches `model_names` (coordinate order) in `msg_names`. Refused:
+    /// an empty name list, a name given twice, an absent model joint (the
+    /// error names it, and the names the model does not know, if any).
+    /// Extra names beside all the model's joints are ignored (a gripper).
+    pub fn new(model_names: &[String], msg_names: &[String]) -> Result<Self, InputError> {
+        if msg_names.is_empty() {
+            return Err(InputError::new(InputKind::Empty, "joint state has no joint names".into()));
+        }
+        for (i, n) in msg_names.iter().enumerate() {
+            if msg_names[..i].contains(n) {
+                return Err(InputError::new(InputKind::DuplicateJoint, format!("joint state names `{n}` twice")));
+            }
+        }
+        let mut index = Vec::with_capacity(model_names.len());
+        for n in model_names {
+            match msg_names.iter().position(|m| m == n) {
+                Some(i) => index.push(i),
+                None => {
+                    let unknown: Vec<&String> = msg_names.iter().filter(|m| !model_names.contains(m)).collect();
+                    return Err(if unknown.is_empty() {
+                        InputError::new(InputKind::MissingJoint, format!("joint state has no joint `{n}` (names: {msg_names:?})"))
+                    } else {
+                        InputError::new(InputKind::UnknownJoint, format!("joint state has no joint `{n}` and unknown joint(s) {unknown:?}"))
+                    });
+                }
+            }
+        }
         Ok(Self { names: msg_names.to_vec(), index })
     }
 
@@ -58,19 +149,80 @@ impl JointMap {
 
     /// `dst[i] = src[index[i]]`: the message's values in model order. A
     /// message field shorter than the name list is an error naming it.
-    pub fn gather(&self, what: &str, src: &[f64], dst: &mut [f64]) -> Result<()> {
+    pub fn gather(&self, what: &str, src: &[f64], dst: &mut [f64]) -> Result<(), InputError> {
         if src.len() != self.names.len() {
-            return Err(Error::InvalidInput(format!("joint state `{what}` has {} entries for {} names", src.len(), self.names.len())));
+            return Err(InputError::new(InputKind::ShortField, format!("joint state `{what}` has {} entries for {} names", src.len(), self.names.len())));
         }
         for (d, &i) in dst.iter_mut().zip(&self.index) {
             let v = src[i];
             if !v.is_finite() {
-                return Err(Error::NonFinite { what: format!("joint state `{what}` of `{}`", self.names[i]) });
+                return Err(InputError::new(InputKind::NonFinite, format!("joint state `{what}` of `{}` is {v}", self.names[i])));
             }
             *d = v;
         }
         Ok(())
     }
+}
+
+/// Sanity bounds on a joint state, far beyond any arm: a state beyond them
+/// is a broken publisher, not a pose, and is refused (not clamped).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StateBounds {
+    /// |q| limit (rad or m).
+    pub max_joint_position: f64,
+    /// |q̇| limit (rad/s or m/s).
+    pub max_joint_velocity: f64,
+}
+
+impl StateBounds {
+    /// 100 rad (16 turns; the UR5 turns ±2π, the lab's 3.6 winds a joint
+    /// 19 rad) and 1000 rad/s (the UR5 does 3.2; the lab's 3.2-random
+    /// reaches 108).
+    pub const DEFAULT: StateBounds = StateBounds { max_joint_position: 100.0, max_joint_velocity: 1000.0 };
+
+    /// Bounds, each finite and > 0 (the error names the bad one).
+    pub fn new(max_joint_position: f64, max_joint_velocity: f64) -> Result<Self> {
+        for (name, x) in [("max_joint_position", max_joint_position), ("max_joint_velocity", max_joint_velocity)] {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(Error::Config(format!("`{name}` = {x} must be finite and > 0")));
+            }
+        }
+        Ok(Self { max_joint_position, max_joint_velocity })
+    }
+
+    /// Checks q and q̇ (model order, names for the message).
+    pub fn check(&self, names: &[String], q: &[f64], v: &[f64]) -> Result<(), InputError> {
+        for (what, xs, max) in [("position", q, self.max_joint_position), ("velocity", v, self.max_joint_velocity)] {
+            for (i, &x) in xs.iter().enumerate() {
+                if x.abs() > max {
+                    let name = names.get(i).map_or("?", |s| s.as_str());
+                    return Err(InputError::new(InputKind::BeyondBound, format!("joint state `{what}` of `{name}` = {x} is beyond the sanity bound ±{max} (~max_joint_{what})")));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for StateBounds {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// Checks an external force from `/wrench` (N): finite, and |F| at most
+/// `max_wrench`. The error names the value and the bound.
+pub fn check_wrench(force: &[f64; 3], max_wrench: f64) -> Result<(), String> {
+    if force.iter().any(|x| !x.is_finite()) {
+        return Err(format!("/wrench force {force:?} is not finite"));
+    }
+    // Scaled, so that 1e300 N reads 1e300, not inf.
+    let big = force.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let norm = if big > 0.0 { big * force.iter().map(|x| (x / big) * (x / big)).sum::<f64>().sqrt() } else { 0.0 };
+    if !(norm <= max_wrench) {
+        return Err(format!("/wrench force {force:?} (|F| = {norm:e} N) is above ~max_wrench = {max_wrench} N"));
+    }
+    Ok(())
 }
 
 /// An RGBA colour.
@@ -233,10 +385,14 @@ impl JointCommand {
     /// Takes a command message: its fields matched to `model_names` by
     /// `names` (in any order; no names at all means model order), an empty
     /// `position`, `velocity` or `effort` meaning zeros. On error (a missing
-    /// joint, a field of the wrong length, a non-finite value) the previous
-    /// command is kept and the error names the problem.
-    pub fn update(&mut self, model_names: &[String], names: &[String], position: &[f64], velocity: &[f64], effort: &[f64]) -> Result<()> {
+    /// joint, a field of the wrong length, a non-finite value, a name given
+    /// twice, a message with no names and no values) the previous command
+    /// is kept and the error names the problem.
+    pub fn update(&mut self, model_names: &[String], names: &[String], position: &[f64], velocity: &[f64], effort: &[f64]) -> Result<(), InputError> {
         let n = model_names.len();
+        if names.is_empty() && position.is_empty() && velocity.is_empty() && effort.is_empty() {
+            return Err(InputError::new(InputKind::Empty, "command has no names and no values".into()));
+        }
         let identity;
         let map = if names.is_empty() {
             identity = JointMap::new(model_names, model_names)?;
@@ -245,7 +401,7 @@ impl JointCommand {
             if !self.map.as_ref().is_some_and(|m| m.matches(names)) {
                 self.map = Some(JointMap::new(model_names, names)?);
             }
-            self.map.as_ref().ok_or_else(|| Error::InvalidInput("no joint map".into()))?
+            self.map.as_ref().ok_or_else(|| InputError::new(InputKind::MissingJoint, "no joint map".into()))?
         };
         let fields = [("position", position), ("velocity", velocity), ("effort", effort)];
         for ((what, src), dst) in fields.iter().zip(self.scratch.iter_mut()) {
@@ -293,33 +449,75 @@ pub struct ControlEndpoint {
     last_q: Vec<f64>,
     last_v: Vec<f64>,
     t: f64,
+    bounds: StateBounds,
+    restart: bool,
 }
 
 impl ControlEndpoint {
-    /// Serves `session`; stamps are read on the grid of its `dt`.
+    /// Serves `session`; stamps are read on the grid of its `dt`. States
+    /// are checked against [`StateBounds::DEFAULT`].
     pub fn new(session: ControlSession) -> Result<Self> {
         let clock = StepClock::new(session.config.sim.dt)?;
         let n = session.model.nv;
-        Ok(Self { session, clock, map: None, q: vec![0.0; n], v: vec![0.0; n], last_stamp: None, last_q: vec![0.0; n], last_v: vec![0.0; n], t: 0.0 })
+        Ok(Self {
+            session,
+            clock,
+            map: None,
+            q: vec![0.0; n],
+            v: vec![0.0; n],
+            last_stamp: None,
+            last_q: vec![0.0; n],
+            last_v: vec![0.0; n],
+            t: 0.0,
+            bounds: StateBounds::DEFAULT,
+            restart: false,
+        })
+    }
+
+    /// The sanity bounds states are checked against.
+    pub fn set_bounds(&mut self, bounds: StateBounds) {
+        self.bounds = bounds;
+    }
+
+    /// The next accepted state restarts the controller from itself, as a
+    /// switch does ([`ControlSession::reconfigure`] with the configuration
+    /// in force): IK joint references and other internal states start from
+    /// that state, so a controller whose states stopped (a simulator
+    /// restarted, a link down) resumes without a jump.
+    pub fn restart_on_next_state(&mut self) {
+        self.restart = true;
     }
 
     /// One joint state (stamp in ns since 0, names, positions, velocities):
     /// the torques are then [`ControlEndpoint::torque`]. A message with a
-    /// missing joint, a field of the wrong length or a non-finite value is
-    /// refused (nothing ticks); so is a failed tick.
-    pub fn on_state(&mut self, stamp_nanos: i64, names: &[String], position: &[f64], velocity: &[f64]) -> Result<Tick> {
+    /// missing, unknown or repeated joint, a field of the wrong length, a
+    /// non-finite value or a value beyond the sanity bounds is refused
+    /// (nothing ticks); so is a failed tick.
+    pub fn on_state(&mut self, stamp_nanos: i64, names: &[String], position: &[f64], velocity: &[f64]) -> Result<Tick, InputError> {
+        if names.is_empty() && position.is_empty() && velocity.is_empty() {
+            return Err(InputError::new(InputKind::Empty, "joint state has no names and no values".into()));
+        }
         if !self.map.as_ref().is_some_and(|m| m.matches(names)) {
+            self.map = None;
             self.map = Some(JointMap::new(self.session.model.joint_names(), names)?);
         }
-        let map = self.map.as_ref().ok_or_else(|| Error::InvalidInput("no joint map".into()))?;
+        let map = self.map.as_ref().ok_or_else(|| InputError::new(InputKind::MissingJoint, "no joint map".into()))?;
         map.gather("position", position, &mut self.q)?;
         map.gather("velocity", velocity, &mut self.v)?;
-        if self.last_stamp == Some(stamp_nanos) && self.last_q == self.q && self.last_v == self.v {
+        self.bounds.check(self.session.model.joint_names(), &self.q, &self.v)?;
+        if self.last_stamp == Some(stamp_nanos) && self.last_q == self.q && self.last_v == self.v && !self.restart {
             return Ok(Tick::Repeat);
+        }
+        let failed = |e: Error| InputError::new(InputKind::ControllerFailed, format!("the controller failed on this state: {e}"));
+        if self.restart {
+            let config = self.session.config.clone();
+            self.session.task.update(&self.session.model, &self.q, &self.v).map_err(failed)?;
+            self.session.reconfigure(config).map_err(failed)?;
+            self.restart = false;
         }
         let t = self.clock.time_of_stamp(stamp_nanos);
         self.last_stamp = None;
-        self.session.tick(t, &self.q, &self.v)?;
+        self.session.tick(t, &self.q, &self.v).map_err(failed)?;
         self.t = t;
         self.last_stamp = Some(stamp_nanos);
         self.last_q.copy_from_slice(&self.q);
@@ -371,6 +569,7 @@ impl ControlEndpoint {
 /// they describe whenever they change.
 #[derive(Debug, Clone)]
 pub struct LiveConfig {
+    nv: usize,
     exercise: String,
     base: ExperimentConfig,
     accepted: BTreeMap<String, String>,
@@ -389,10 +588,10 @@ pub struct ConfigUpdate {
 
 impl LiveConfig {
     /// Settings without an `exercise` use `default_exercise`, which must be
-    /// a preset (or YAML file) that loads.
-    pub fn new(default_exercise: &str) -> Result<Self> {
+    /// a preset (or YAML file) that loads; the robot has `nv` joints.
+    pub fn new(default_exercise: &str, nv: usize) -> Result<Self> {
         let base = ExperimentConfig::preset(default_exercise)?;
-        Ok(Self { exercise: default_exercise.to_string(), base, accepted: BTreeMap::new(), seen: None, refused: BTreeSet::new() })
+        Ok(Self { nv, exercise: default_exercise.to_string(), base, accepted: BTreeMap::new(), seen: None, refused: BTreeSet::new() })
     }
 
     /// The exercise the last configuration was built from.
@@ -438,19 +637,15 @@ impl LiveConfig {
             if name == "exercise" || value.is_empty() {
                 continue;
             }
-            let mut trial = config.clone();
-            match trial.set_value(name, value) {
+            match apply_setting(&mut config, self.nv, name, value) {
                 Ok(()) => {
-                    config = trial;
                     accepted.insert(name.clone(), value.to_string());
                 }
                 Err(e) => {
                     refused.insert(format!("`{name}` = `{value}` refused: {e}"));
                     // The setting keeps the value it had.
                     if let Some(prev) = self.accepted.get(name) {
-                        let mut trial = config.clone();
-                        if trial.set_value(name, prev).is_ok() {
-                            config = trial;
+                        if apply_setting(&mut config, self.nv, name, prev).is_ok() {
                             accepted.insert(name.clone(), prev.clone());
                         }
                     }
@@ -462,6 +657,93 @@ impl LiveConfig {
         self.refused = refused;
         Some(ConfigUpdate { config, refused: new })
     }
+}
+
+/// Refused inputs, counted by class for a node's `~status`, with the last
+/// message (each refusal is logged by the node too).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct Refusals {
+    /// All refusals.
+    pub total: u64,
+    /// By class (`non_finite`, `missing_joint`, `wrench_too_large`, …).
+    pub by_class: BTreeMap<&'static str, u64>,
+    /// The last refusal, naming what was wrong.
+    pub last: Option<String>,
+}
+
+impl Refusals {
+    /// Counts one refusal of `class`.
+    pub fn record(&mut self, class: &'static str, message: &str) {
+        self.total += 1;
+        *self.by_class.entry(class).or_insert(0) += 1;
+        if self.last.as_deref() != Some(message) {
+            self.last = Some(message.to_string());
+        }
+    }
+}
+
+/// The controller's watchdog on its input (`~state_timeout`): stale when no
+/// state was accepted for `timeout` s of wall clock since the last one
+/// (never before the first). Times are seconds on one monotonic clock.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaleWatch {
+    timeout: f64,
+    last: Option<f64>,
+    stale: bool,
+    /// Stale periods so far.
+    pub stale_periods: u64,
+}
+
+impl StaleWatch {
+    /// A watch with `timeout` s (finite, > 0).
+    pub fn new(timeout: f64) -> Result<Self> {
+        if !(timeout.is_finite() && timeout > 0.0) {
+            return Err(Error::Config(format!("`state_timeout` = {timeout} must be finite and > 0")));
+        }
+        Ok(Self { timeout, last: None, stale: false, stale_periods: 0 })
+    }
+
+    /// A state was accepted at `now`; true if that ends a stale period.
+    pub fn fed(&mut self, now: f64) -> bool {
+        self.last = Some(now);
+        std::mem::replace(&mut self.stale, false)
+    }
+
+    /// True if at `now` the states have just gone stale.
+    pub fn poll(&mut self, now: f64) -> bool {
+        let gone = !self.stale && self.last.is_some_and(|t| now - t > self.timeout);
+        if gone {
+            self.stale = true;
+            self.stale_periods += 1;
+        }
+        gone
+    }
+
+    /// Whether the states are stale.
+    pub fn is_stale(&self) -> bool {
+        self.stale
+    }
+
+    /// Seconds since the last accepted state at `now` (None before one).
+    pub fn age(&self, now: f64) -> Option<f64> {
+        self.last.map(|t| now - t)
+    }
+}
+
+/// The one validation path of a controller setting (`NAME = VALUE`, the
+/// runner's `--set` names), for the node's parameters and anything else
+/// that changes settings while it runs: the value is parsed
+/// ([`ExperimentConfig::set_value`]: NaN, Inf, a wrong count and an unknown
+/// name are refused there) and the whole configuration checked with it for
+/// `nv` joints ([`ExperimentConfig::validate`]: negative gains, joint gains
+/// of the wrong length, `dt` ≤ 0 …). Only if both pass is `config`
+/// changed; the error names the setting.
+pub fn apply_setting(config: &mut ExperimentConfig, nv: usize, name: &str, value: &str) -> Result<()> {
+    let mut trial = config.clone();
+    trial.set_value(name, value)?;
+    trial.validate(nv)?;
+    *config = trial;
+    Ok(())
 }
 
 /// How many recent sends [`CycleStats`] remembers: an answer to a state
@@ -666,6 +948,166 @@ mod tests {
     }
 
     #[test]
+    fn empty_duplicate_unknown_and_missing_names_are_refused_by_class() {
+        let model = names(&["a", "b", "c"]);
+        let kind = |msg: &[&str]| JointMap::new(&model, &names(msg)).unwrap_err().kind;
+        assert_eq!(kind(&[]), InputKind::Empty);
+        assert_eq!(kind(&["a", "b", "c", "a"]), InputKind::DuplicateJoint);
+        assert_eq!(kind(&["a", "b"]), InputKind::MissingJoint);
+        let e = JointMap::new(&model, &names(&["a", "b", "bogus"])).unwrap_err();
+        assert_eq!(e.kind, InputKind::UnknownJoint);
+        assert!(e.detail.contains("`c`") && e.detail.contains("bogus"), "{e}");
+        let map = JointMap::new(&model, &names(&["a", "b", "c"])).unwrap();
+        let mut q = [0.0; 3];
+        assert_eq!(map.gather("velocity", &[0.0, 1.0], &mut q).unwrap_err().kind, InputKind::ShortField);
+        let e = map.gather("velocity", &[0.0, f64::INFINITY, 0.0], &mut q).unwrap_err();
+        assert_eq!(e.kind, InputKind::NonFinite);
+        assert!(e.detail.contains("`b`") && e.detail.contains("inf"), "{e}");
+        // An empty command is refused and the previous one kept.
+        let mut cmd = JointCommand::zeros(3);
+        cmd.update(&model, &[], &[], &[], &[1.0, 2.0, 3.0]).unwrap();
+        assert_eq!(cmd.update(&model, &[], &[], &[], &[]).unwrap_err().kind, InputKind::Empty);
+        assert_eq!(cmd.update(&model, &names(&["a", "a", "c"]), &[], &[], &[0.0; 3]).unwrap_err().kind, InputKind::DuplicateJoint);
+        assert_eq!(cmd.tau_ffwd, vec![1.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn wrenches_above_the_bound_or_not_finite_are_refused_naming_the_value() {
+        assert!(check_wrench(&[0.0, 0.0, 200.0], 500.0).is_ok());
+        assert!(check_wrench(&[300.0, 0.0, 400.0], 500.0).is_ok(), "|F| = 500 exactly");
+        let e = check_wrench(&[300.0, 0.0, 400.1], 500.0).unwrap_err();
+        assert!(e.contains("max_wrench"), "{e}");
+        // 1e300 N: its norm read without overflow.
+        let e = check_wrench(&[1e300, 1e300, 0.0], 500.0).unwrap_err();
+        assert!(e.contains("1.414") && e.contains("e300"), "{e}");
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(check_wrench(&[0.0, bad, 0.0], 500.0).unwrap_err().contains("not finite"));
+        }
+        assert!(check_wrench(&[0.0; 3], f64::NAN).is_err(), "a NaN bound lets nothing through");
+    }
+
+    #[test]
+    fn states_beyond_the_sanity_bounds_are_refused_and_the_last_torques_stay() {
+        let cfg = ExperimentConfig::preset("2.1").unwrap();
+        let mut ep = ControlEndpoint::new(ControlSession::new(ur5(), cfg.clone()).unwrap()).unwrap();
+        let joints = ur5().joint_names().to_vec();
+        let q0 = cfg.q0.clone();
+        ep.on_state(0, &joints, &q0, &[0.0; 6]).unwrap();
+        let tau = ep.torque().to_vec();
+        let mut q = q0.clone();
+        q[1] = 1e15;
+        let e = ep.on_state(1_000_000, &joints, &q, &[0.0; 6]).unwrap_err();
+        assert_eq!(e.kind, InputKind::BeyondBound);
+        assert!(e.detail.contains("shoulder_lift_joint") && e.detail.contains("max_joint_position"), "{e}");
+        let mut v = [0.0; 6];
+        v[5] = -1001.0;
+        let e = ep.on_state(1_000_000, &joints, &q0, &v).unwrap_err();
+        assert!(e.detail.contains("wrist_3_joint") && e.detail.contains("max_joint_velocity"), "{e}");
+        assert_eq!(ep.torque(), tau.as_slice());
+        // Within the bounds (19 rad, as 3.6 winds a joint; 108 rad/s, as
+        // 3.2-random spins one): accepted.
+        q[1] = 19.0;
+        v[5] = 108.0;
+        assert_eq!(ep.on_state(1_000_000, &joints, &q, &v).unwrap(), Tick::New);
+        // Tighter bounds refuse it; bad bounds are refused by name.
+        ep.set_bounds(StateBounds::new(10.0, 1000.0).unwrap());
+        assert_eq!(ep.on_state(2_000_000, &joints, &q, &v).unwrap_err().kind, InputKind::BeyondBound);
+        let e = StateBounds::new(f64::NAN, 1.0).unwrap_err().to_string();
+        assert!(e.contains("max_joint_position"), "{e}");
+        assert!(StateBounds::new(1.0, -1.0).unwrap_err().to_string().contains("max_joint_velocity"));
+        // Empty message.
+        assert_eq!(ep.on_state(3_000_000, &[], &[], &[]).unwrap_err().kind, InputKind::Empty);
+    }
+
+    #[test]
+    fn a_restart_on_the_next_state_resumes_as_a_fresh_start_from_that_state() {
+        // 1.3 integrates IK joint references: after 2 s they have moved on,
+        // so a simulator started again at q0 (t = 0) is a jump unless the
+        // controller restarts from the state it gets.
+        let cfg = ExperimentConfig::preset("1.3").unwrap();
+        let mut exp = Experiment::new(ur5(), cfg.clone()).unwrap();
+        let mut log = exp.new_log().unwrap();
+        let mut ep = ControlEndpoint::new(ControlSession::new(ur5(), cfg.clone()).unwrap()).unwrap();
+        let joints = exp.model().joint_names().to_vec();
+        let clock = StepClock::new(1e-3).unwrap();
+        for k in 0..2000u64 {
+            let (q, v) = (exp.state.q.as_slice().to_vec(), exp.state.v.as_slice().to_vec());
+            exp.step(&mut log).unwrap();
+            ep.on_state(clock.stamp_nanos(k), &joints, &q, &v).unwrap();
+        }
+        let zeros = [0.0; 6];
+        let mut fresh = ControlEndpoint::new(ControlSession::new(ur5(), cfg.clone()).unwrap()).unwrap();
+        fresh.on_state(0, &joints, &cfg.q0, &zeros).unwrap();
+        let mut stale = ControlEndpoint::new(ControlSession::new(ur5(), cfg.clone()).unwrap()).unwrap();
+        for k in 0..2000u64 {
+            stale.on_state(clock.stamp_nanos(k), &joints, ep.q(), ep.v()).unwrap();
+        }
+        stale.on_state(0, &joints, &cfg.q0, &zeros).unwrap();
+        assert_ne!(stale.torque(), fresh.torque(), "without a restart the old IK state shows");
+        ep.restart_on_next_state();
+        assert_eq!(ep.on_state(0, &joints, &cfg.q0, &zeros).unwrap(), Tick::New);
+        assert_eq!(ep.torque(), fresh.torque(), "restarted: the torques of a fresh start, bit for bit");
+        // The next ones go on as the fresh endpoint's.
+        let q1 = [0.001, -1.0, 1.0, 0.5, 0.0, 0.5];
+        ep.on_state(1_000_000, &joints, &q1, &zeros).unwrap();
+        fresh.on_state(1_000_000, &joints, &q1, &zeros).unwrap();
+        assert_eq!(ep.torque(), fresh.torque());
+    }
+
+    #[test]
+    fn settings_are_validated_on_one_path_and_refused_by_name() {
+        let cfg = ExperimentConfig::preset("2.1").unwrap();
+        for (name, value, says) in [
+            ("kx", "nan", "`kx`"),
+            ("kx", "inf", "`kx`"),
+            ("dx", "-1", "`dx`"),
+            ("kq", "1,2,3", "`kq`"),
+            ("kx", "1,2", "`kx`"),
+            ("rho", "-0.1", "`rho`"),
+            ("dt", "0", "`dt`"),
+            ("q0", "0,0,0", "`q0`"),
+            ("bogus", "1", "`bogus`"),
+        ] {
+            let mut c = cfg.clone();
+            let e = apply_setting(&mut c, 6, name, value).unwrap_err().to_string();
+            assert!(e.contains(says.trim_matches('`')), "{name} = {value}: {e}");
+            assert_eq!(c, cfg, "{name} = {value} changed the configuration");
+        }
+        let mut c = cfg.clone();
+        apply_setting(&mut c, 6, "kq", "1,2,3,4,5,6").unwrap();
+        assert_eq!(c.controller.gains.kq, vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        // Through LiveConfig: a negative gain is refused on its own, the
+        // other change applies.
+        let mut live = LiveConfig::new("2.1", 6).unwrap();
+        let s: BTreeMap<String, String> = [("kx", "-5"), ("dx", "123")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        let u = live.update(&s).unwrap();
+        assert_eq!(u.refused.len(), 1, "{:?}", u.refused);
+        assert!(u.refused[0].contains("`kx` = `-5`"), "{:?}", u.refused);
+        assert_eq!((u.config.controller.gains.kx, u.config.controller.gains.dx), (cfg.controller.gains.kx, [123.0; 3]));
+    }
+
+    #[test]
+    fn the_state_watch_goes_stale_after_the_timeout_and_says_when_states_return() {
+        let mut w = StaleWatch::new(0.05).unwrap();
+        assert!(!w.poll(10.0), "never stale before the first state");
+        assert!(!w.fed(10.0));
+        assert!(!w.poll(10.049));
+        assert!(w.poll(10.0501));
+        assert!(w.is_stale() && !w.poll(11.0), "once per period");
+        assert!(w.fed(11.0) && !w.is_stale());
+        assert!(!w.fed(11.001));
+        assert_eq!((w.stale_periods, w.age(11.011).map(|a| (a * 1e3).round())), (1, Some(10.0)));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(StaleWatch::new(bad).unwrap_err().to_string().contains("state_timeout"));
+        }
+        let mut r = Refusals::default();
+        r.record("non_finite", "a");
+        r.record("non_finite", "b");
+        r.record("empty_message", "c");
+        assert_eq!((r.total, r.by_class["non_finite"], r.by_class["empty_message"], r.last.as_deref()), (3, 2, 1, Some("c")));
+    }
+
+    #[test]
     fn markers_follow_locosim() {
         let p = Vector3::new(0.1, 0.2, 0.3);
         let m = ee_markers(&p, &Vector3::zeros(), None);
@@ -681,6 +1123,8 @@ mod tests {
     fn ur5() -> crate::Model {
         crate::cli::load_model(None).unwrap()
     }
+
+    use crate::experiment::Experiment;
 
     #[test]
     fn a_stamp_on_the_grid_gives_back_the_simulators_time_bit_for_bit() {
@@ -776,7 +1220,7 @@ mod tests {
 
     #[test]
     fn live_settings_build_a_config_and_refuse_bad_ones_by_name() {
-        let mut live = LiveConfig::new("1.4").unwrap();
+        let mut live = LiveConfig::new("1.4", 6).unwrap();
         let mut s: BTreeMap<String, String> = [("exercise", "1.4"), ("controller", "")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
         let u = live.update(&s).unwrap();
         assert_eq!(u.config.controller.kind.name(), "cartesian_pd");
@@ -811,7 +1255,7 @@ mod tests {
         assert!(u.refused.iter().any(|r| r.contains("`exercise` = `9.9`")), "{:?}", u.refused);
         assert_eq!((u.config.exercise.as_str(), u.config.controller.gains.kx), ("1.4", [1000.0; 3]));
         assert_eq!(live.exercise(), "1.4");
-        assert!(LiveConfig::new("9.9").is_err());
+        assert!(LiveConfig::new("9.9", 6).is_err());
     }
 
     #[test]
