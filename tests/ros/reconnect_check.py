@@ -22,14 +22,14 @@ import rospy
 import rostest
 from sensor_msgs.msg import JointState
 
-from tsc_rostest import Collector, binary, stamp_step
+from tsc_rostest import Collector, binary, stamp_step, stop
 
 PKG = "task_space_control"
 
 
 def start_controller():
     return subprocess.Popen(
-        [binary("controller_node"), "__name:=controller_node", "_exercise:=2.1"],
+        [binary("controller_node"), "__name:=controller_node", "_exercise:=2.1", "_mode:=lockstep"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
@@ -71,13 +71,7 @@ class ReconnectTest(unittest.TestCase):
             rospy.loginfo("reconnect_check: killed after step %d, resumed, reached step %d; states %d..%d, %d sent again",
                           killed_at, last, lo, hi, repeats)
         finally:
-            for p in (first, second):
-                if p is not None and p.poll() is None:
-                    p.send_signal(signal.SIGINT)
-                    try:
-                        p.wait(5)
-                    except subprocess.TimeoutExpired:
-                        p.kill()
+            stop(first, second)
 
 
 if __name__ == "__main__":

@@ -14,9 +14,6 @@ change took effect (the time comes from the latched ~status, JSON):
 
 All windows end before t = 4 s, where the sine reference stops.
 """
-import json
-import threading
-import time
 import unittest
 
 import rospy
@@ -24,35 +21,10 @@ import rostest
 from geometry_msgs.msg import Vector3Stamped
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 
-from tsc_rostest import Collector, norm, rms
+from tsc_rostest import Collector, Status, norm, rms
 
 NODE = "/controller_node"
-
-
-class Status:
-    def __init__(self):
-        self.events = []
-        self.cond = threading.Condition()
-        self.sub = rospy.Subscriber(NODE + "/status", String, self.callback, queue_size=None)
-
-    def callback(self, msg):
-        with self.cond:
-            self.events.append(json.loads(msg.data))
-            self.cond.notify_all()
-
-    def wait(self, predicate, timeout, since=0):
-        deadline = time.time() + timeout
-        with self.cond:
-            while True:
-                for e in self.events[since:]:
-                    if predicate(e):
-                        return e
-                left = deadline - time.time()
-                if left <= 0:
-                    return None
-                self.cond.wait(min(left, 0.1))
 
 
 class SwitchingTest(unittest.TestCase):
@@ -62,7 +34,7 @@ class SwitchingTest(unittest.TestCase):
         # the test sees the run from its start.
         states = Collector("/joint_states", JointState)
         rosout = Collector("/rosout", Log)
-        status = Status()
+        status = Status(NODE + "/status")
         started = status.wait(lambda e: e["event"] == "started", 20.0)
         self.assertIsNotNone(started, "no `started` on ~status")
         self.assertEqual(started["controller"], "cartesian_pd")

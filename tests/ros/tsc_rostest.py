@@ -1,7 +1,11 @@
 """Helpers shared by the rostest nodes of tests/ros (imported, not run).
 
 * Collector: keeps the messages of a topic (with their arrival times).
+* Status: keeps a node's ~status events (JSON on std_msgs/String).
+* command_problems(): /command messages of a node that hold a non-finite
+  value or a torque beyond the UR5's URDF efforts.
 * binary(), cli(): a binary (node or CLI) of the build under test.
+* stop(): ends processes a test started (SIGINT, then SIGKILL).
 * offline_run(): the offline runner's log of an exercise, as columns.
 * fk(): the controlled frame's position at q, from `task_space_control
   dynamics` (the library's forward kinematics).
@@ -31,6 +35,8 @@ JOINT_NAMES = [
     "wrist_3_joint",
 ]
 DT_NS = 1000000  # the lab's dt = 1 ms
+# The UR5's <limit effort> (N·m), joint 1 first.
+EFFORT_LIMITS = [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]
 
 
 class Collector:
@@ -69,6 +75,56 @@ class Collector:
         self.sub.unregister()
 
 
+class Status:
+    """Keeps every event published on `topic` (a node's ~status: JSON in a
+    std_msgs/String)."""
+
+    def __init__(self, topic):
+        from std_msgs.msg import String
+        self.events = []
+        self.cond = threading.Condition()
+        self.sub = rospy.Subscriber(topic, String, self.callback, queue_size=None)
+
+    def callback(self, msg):
+        with self.cond:
+            self.events.append(json.loads(msg.data))
+            self.cond.notify_all()
+
+    def wait(self, predicate, timeout, since=0):
+        """The first event from index `since` on with predicate(event)
+        true, waiting up to `timeout` s; None if none came."""
+        deadline = time.time() + timeout
+        with self.cond:
+            while True:
+                for e in self.events[since:]:
+                    if predicate(e):
+                        return e
+                left = deadline - time.time()
+                if left <= 0 or rospy.is_shutdown():
+                    return None
+                self.cond.wait(min(left, 0.1))
+
+    def last(self):
+        with self.cond:
+            return self.events[-1] if self.events else None
+
+
+def command_problems(msgs, node="/controller_node", limits=EFFORT_LIMITS, slack=1e-9):
+    """The /command messages sent by `node` whose position, velocity or
+    effort holds a non-finite value, or whose effort exceeds `limits`."""
+    import math
+    bad = []
+    for m in msgs:
+        if m._connection_header.get("callerid") != node:
+            continue
+        values = list(m.position) + list(m.velocity) + list(m.effort)
+        if not all(math.isfinite(x) for x in values):
+            bad.append(("non-finite", m.header.stamp.to_sec(), values))
+        elif limits is not None and any(abs(t) > lim + slack for t, lim in zip(m.effort, limits)):
+            bad.append(("beyond the limits", m.header.stamp.to_sec(), list(m.effort)))
+    return bad
+
+
 def stamp_step(stamp, dt_ns=DT_NS):
     """The step k of a stamp k * dt (None if the stamp is off the grid)."""
     ns = stamp.to_nsec()
@@ -86,6 +142,20 @@ def binary(name):
     if found:
         return found
     raise RuntimeError("%s not found on CMAKE_PREFIX_PATH/lib/task_space_control or PATH" % name)
+
+
+def stop(*procs):
+    """Ends each process still running (None skipped), newest first:
+    SIGINT, and SIGKILL if it is not gone within 5 s."""
+    import signal
+    for p in reversed(procs):
+        if p is not None and p.poll() is None:
+            p.send_signal(signal.SIGINT)
+            try:
+                p.wait(5)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(5)
 
 
 def cli():
