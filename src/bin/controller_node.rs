@@ -71,12 +71,14 @@ use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
 use task_space_control::experiment::{ControlSession, Experiment, ExperimentConfig};
-use task_space_control::interface::{ee_markers, ControlEndpoint, LiveConfig, StepClock, Tick, MARKER_FRAME};
+use task_space_control::interface::{ee_markers, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
 use task_space_control::orientation::orientation_error;
 use task_space_control::Model;
 
 const NODE: &str = "controller_node";
 const DEFAULT_EXERCISE: &str = "2.1";
+/// `~state_timeout` when not given (s).
+const DEFAULT_STATE_TIMEOUT: f64 = 0.05;
 
 /// Options of the node itself; every other private parameter is a setting
 /// of the configuration.
@@ -95,13 +97,21 @@ const NODE_OPTIONS: &[&str] = &[
     "stats_file",
     "spin_us",
     "tcpros_lane",
+    "state_timeout",
+    "max_joint_position",
+    "max_joint_velocity",
+    "max_wrench",
+    "status_period",
 ];
 
 type Params = BTreeMap<String, Result<String, String>>;
 
-/// The settings part of the parameters (errors logged here).
-fn settings_of(params: &Params, reported: &mut Vec<String>) -> BTreeMap<String, String> {
+/// The settings part of the parameters; values that cannot be read as a
+/// setting are refused by name (logged once, and returned for `~status`).
+fn settings_of(params: &Params, reported: &mut Vec<String>) -> (BTreeMap<String, String>, Vec<String>) {
     let mut out = BTreeMap::new();
+    out.insert("torque_limits".to_string(), default_torque_limits(params).to_string());
+    let mut current = Vec::new();
     for (k, v) in params {
         if NODE_OPTIONS.contains(&k.as_str()) {
             continue;
@@ -110,15 +120,74 @@ fn settings_of(params: &Params, reported: &mut Vec<String>) -> BTreeMap<String, 
             Ok(text) => {
                 out.insert(k.clone(), text.clone());
             }
-            Err(e) => {
-                if !reported.contains(e) {
-                    rosrust::ros_err!("{}: ~{} refused: {}", NODE, k, e);
-                    reported.push(e.clone());
-                }
-            }
+            Err(e) => current.push(format!("`{k}` refused: {e}")),
         }
     }
-    out
+    let new: Vec<String> = current.iter().filter(|m| !reported.contains(m)).cloned().collect();
+    *reported = current;
+    (out, new)
+}
+
+/// `torque_limits` when the parameter is not given: the URDF efforts
+/// (`urdf`), as a real arm needs, except for the lab's lockstep runs
+/// (`~mode` lockstep, given or in-process by default), which keep the
+/// lab's behaviour (`none`) and so equal the offline runner.
+fn default_torque_limits(params: &Params) -> &'static str {
+    let in_process = option_bool(params, "simulate", false, NODE) || option_str(params, "sim", "standalone") == "in_process";
+    let lockstep = match params.get("mode") {
+        Some(Ok(m)) if !m.trim().is_empty() => m.trim() == "lockstep",
+        _ => in_process,
+    };
+    if lockstep {
+        "none"
+    } else {
+        "urdf"
+    }
+}
+
+/// What `~status` reports besides the event: refused inputs and params,
+/// the watchdog, the limits.
+#[derive(Default)]
+struct Health {
+    states: Refusals,
+    inputs: Refusals,
+    params_refused: Vec<String>,
+    stale: bool,
+    stale_periods: u64,
+    resumed: u64,
+}
+
+impl Health {
+    /// Keeps the last 20 refused parameters.
+    fn param_refused(&mut self, msg: &str) {
+        if self.params_refused.len() >= 20 {
+            self.params_refused.remove(0);
+        }
+        self.params_refused.push(msg.to_string());
+    }
+
+    fn json(&self, session: &ControlSession) -> serde_json::Value {
+        serde_json::json!({
+            "torque_limits": session.config.limits.torque_limits.to_string(),
+            "torque_limit_stats": session.torque_limiter().stats(),
+            "joint_limits": session.joint_limits().stats(),
+            "stale": self.stale,
+            "stale_periods": self.stale_periods,
+            "resumed": self.resumed,
+            "states_refused": self.states,
+            "inputs_refused": self.inputs,
+            "params_refused": self.params_refused,
+        })
+    }
+
+    /// Counts whose change is worth a periodic status.
+    fn counts(&self, session: &ControlSession) -> Counts {
+        let t = session.torque_limiter().stats();
+        let j = session.joint_limits().stats();
+        let sum = |v: &[u64]| v.iter().sum::<u64>();
+        let limits = sum(&t.saturated_steps) + t.rate_limited_steps + sum(&j.position_limit_steps) + sum(&j.velocity_limit_steps);
+        (self.states.total, self.inputs.total, self.params_refused.len(), self.stale, limits)
+    }
 }
 
 /// Publishers of what the controller shows.
@@ -131,7 +200,12 @@ struct Outputs {
     markers: Every,
     error_every: u64,
     ticks: u64,
+    health: Health,
+    periodic: Every,
+    reported: Counts,
 }
+
+type Counts = (u64, u64, usize, bool, u64);
 
 impl Outputs {
     fn new(params: &Params) -> Result<Self, String> {
@@ -148,12 +222,28 @@ impl Outputs {
             markers: Every::hz(option_f64(params, "display_rate", 30.0, NODE)),
             error_every: if every >= 1.0 { every as u64 } else { 1 },
             ticks: 0,
+            health: Health::default(),
+            periodic: Every::hz(1.0 / option_f64(params, "status_period", 1.0, NODE).max(1e-3)),
+            reported: (0, 0, 0, false, 0),
         })
     }
 
     /// After a tick of `session` on the state stamped `stamp`: the error
     /// topics every `error_every` ticks, the markers at the display rate.
     fn after_tick(&mut self, session: &ControlSession, stamp: rosrust::Time) {
+        let limited = session.torque_limiter().last_tick();
+        if limited.saturated || limited.rate_limited {
+            let lim = session.torque_limiter();
+            rosrust::ros_warn_throttle!(
+                5.0,
+                "{}: t = {:.3} s: torque {} ({}; limits {:?} N·m); counted in ~status",
+                NODE,
+                stamp.seconds(),
+                if limited.saturated { "saturated" } else { "rate limited" },
+                session.config.limits.torque_limits,
+                lim.limits()
+            );
+        }
         let Some(r) = session.last_reference() else { return };
         let task = &session.task;
         let six_d = session.config.controller.kind.is_6d();
@@ -177,7 +267,8 @@ impl Outputs {
         }
     }
 
-    fn status(&self, event: &str, t: f64, session: &ControlSession, message: &str) {
+    fn status(&mut self, event: &str, t: f64, session: &ControlSession, message: &str) {
+        self.reported = self.health.counts(session);
         let json = serde_json::json!({
             "event": event,
             "t": t,
@@ -185,10 +276,25 @@ impl Outputs {
             "exercise": session.config.exercise,
             "message": message,
             "config": session.config,
+            "health": self.health.json(session),
         });
         if let Err(e) = self.status.send(StringMsg { data: json.to_string() }) {
             rosrust::ros_warn!("{}: cannot publish ~status: {}", NODE, e);
         }
+    }
+
+    /// Event `health`, at most every `~status_period` s (1) and only when
+    /// a count changed since the last status.
+    fn health_if_changed(&mut self, t: f64, session: &ControlSession) {
+        if self.health.counts(session) != self.reported && self.periodic.due() {
+            self.status("health", t, session, "");
+        }
+    }
+
+    /// Logs a refused parameter and reports it in `~status`.
+    fn param_refused(&mut self, t: f64, session: &ControlSession, msg: &str) {
+        self.health.param_refused(msg);
+        self.status("refused", t, session, msg);
     }
 }
 
@@ -203,26 +309,30 @@ struct Reconfigurer {
 impl Reconfigurer {
     /// The first configuration from the parameters. Falls back to the plain
     /// preset if the settings give one that does not build.
-    fn start(model: &Model, period: f64) -> Result<(Self, ExperimentConfig), String> {
+    fn start(model: &Model, period: f64, out: &mut Outputs) -> Result<(Self, ExperimentConfig), String> {
         let params = private_params()?;
-        let mut live = LiveConfig::new(DEFAULT_EXERCISE).map_err(|e| e.to_string())?;
+        let mut live = LiveConfig::new(DEFAULT_EXERCISE, model.nv).map_err(|e| e.to_string())?;
         let mut reported = Vec::new();
-        let settings = settings_of(&params, &mut reported);
+        let (settings, unreadable) = settings_of(&params, &mut reported);
         let update = live.update(&settings).ok_or("no configuration")?;
-        for r in &update.refused {
+        for r in unreadable.iter().chain(&update.refused) {
             rosrust::ros_err!("{}: {}", NODE, r);
+            out.health.param_refused(r);
         }
         let mut config = update.config;
         if let Err(e) = config.validate(model.nv).and_then(|_| model.frame_id(&config.frame).map(|_| ())) {
-            rosrust::ros_err!("{}: the settings give a configuration that does not build ({}); using preset {} as it is", NODE, e, live.exercise());
+            let msg = format!("the settings give a configuration that does not build ({e}); using preset {} as it is", live.exercise());
+            rosrust::ros_err!("{}: {}", NODE, msg);
+            out.health.param_refused(&msg);
             config = ExperimentConfig::preset(live.exercise()).map_err(|e| e.to_string())?;
         }
         Ok((Self { live, reported, every: Every::hz(1.0 / period.max(1e-3)), params }, config))
     }
 
     /// At most every poll period: the new configuration, if the parameters
-    /// changed and give a new one (refusals logged and reported).
-    fn poll(&mut self, out: &Outputs, t: f64, session: &ControlSession) -> Option<ExperimentConfig> {
+    /// changed and give a new one (refusals logged and reported by name;
+    /// the running configuration stays).
+    fn poll(&mut self, out: &mut Outputs, t: f64, session: &ControlSession) -> Option<ExperimentConfig> {
         if !self.every.due() {
             return None;
         }
@@ -233,11 +343,15 @@ impl Reconfigurer {
                 return None;
             }
         }
-        let settings = settings_of(&self.params, &mut self.reported);
+        let (settings, unreadable) = settings_of(&self.params, &mut self.reported);
+        for r in &unreadable {
+            rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
+            out.param_refused(t, session, r);
+        }
         let update = self.live.update(&settings)?;
         for r in &update.refused {
             rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
-            out.status("refused", t, session, r);
+            out.param_refused(t, session, r);
         }
         (update.config != session.config).then_some(update.config)
     }
@@ -253,7 +367,7 @@ impl Reconfigurer {
 }
 
 /// Logs and reports the outcome of a switch.
-fn report_switch(result: Result<(), task_space_control::Error>, out: &Outputs, t: f64, session: &ControlSession) {
+fn report_switch(result: Result<(), task_space_control::Error>, out: &mut Outputs, t: f64, session: &ControlSession) {
     match result {
         Ok(()) => {
             rosrust::ros_info!("{}: t = {:.3} s: now running {} ({})", NODE, t, session.controller_name(), session.config.exercise);
@@ -262,7 +376,7 @@ fn report_switch(result: Result<(), task_space_control::Error>, out: &Outputs, t
         Err(e) => {
             let msg = format!("new configuration refused: {e}");
             rosrust::ros_err!("{}: {}; {} keeps running", NODE, msg, session.controller_name());
-            out.status("refused", t, session, &msg);
+            out.param_refused(t, session, &msg);
         }
     }
 }
@@ -284,7 +398,7 @@ fn target_pose(msg: &PoseStamped, R_now: &Matrix3<f64>) -> Result<(Vector3<f64>,
     Ok((p, R))
 }
 
-fn handle_target(msg: &PoseStamped, session: &mut ControlSession, t: f64, duration: f64) {
+fn handle_target(msg: &PoseStamped, session: &mut ControlSession, t: f64, duration: f64, health: &mut Health) {
     let R_now = session.reference(t).orientation.R;
     match target_pose(msg, &R_now).and_then(|(p, R)| session.set_target(t, p, R, duration).map(|_| p).map_err(|e| e.to_string())) {
         Ok(p) => {
@@ -292,29 +406,56 @@ fn handle_target(msg: &PoseStamped, session: &mut ControlSession, t: f64, durati
         }
         Err(e) => {
             rosrust::ros_warn!("{}: ~target refused: {}", NODE, e);
+            health.inputs.record("target", &format!("~target refused: {e}"));
         }
     }
 }
 
+/// The input checks of the node's own options: the sanity bounds of
+/// states and `~max_wrench` (bad values refused by name, defaults kept).
+fn input_bounds(params: &Params, out: &mut Outputs) -> (StateBounds, f64) {
+    let mut refused = Vec::new();
+    let d = StateBounds::DEFAULT;
+    let p = positive_option(params, "max_joint_position", d.max_joint_position, NODE, &mut refused);
+    let v = positive_option(params, "max_joint_velocity", d.max_joint_velocity, NODE, &mut refused);
+    let w = positive_option(params, "max_wrench", DEFAULT_MAX_WRENCH, NODE, &mut refused);
+    for r in &refused {
+        out.health.param_refused(r);
+    }
+    (StateBounds::new(p, v).unwrap_or(d), w)
+}
+
 /// Answers `/joint_states` with `/command`.
 fn standalone(model: Model) -> Result<(), String> {
-    let (mut reconf, config) = Reconfigurer::start(&model, 0.1)?;
+    let params = private_params()?;
+    let mut out = Outputs::new(&params)?;
+    let (mut reconf, config) = Reconfigurer::start(&model, 0.1, &mut out)?;
     let period = option_f64(&reconf.params, "poll_period", 0.1, NODE);
     reconf.every = Every::hz(1.0 / period.max(1e-3));
-    let mut out = Outputs::new(&reconf.params)?;
+    let (bounds, _) = input_bounds(&reconf.params, &mut out);
+    let mut refused = Vec::new();
+    let timeout = positive_option(&reconf.params, "state_timeout", DEFAULT_STATE_TIMEOUT, NODE, &mut refused);
+    for r in &refused {
+        out.health.param_refused(r);
+    }
+    let mut watch = StaleWatch::new(timeout).map_err(|e| e.to_string())?;
     let session = ControlSession::new(model, config).map_err(|e| e.to_string())?;
     let mut ep = ControlEndpoint::new(session).map_err(|e| e.to_string())?;
+    ep.set_bounds(bounds);
     let names = ep.session.model.joint_names().to_vec();
-    rosrust::ros_info!("{}: running {} (exercise {})", NODE, ep.session.controller_name(), ep.session.config.exercise);
+    rosrust::ros_info!("{}: running {} (exercise {}), state timeout {} s", NODE, ep.session.controller_name(), ep.session.config.exercise, timeout);
     out.status("started", 0.0, &ep.session, "");
 
     // Read in this thread, each message checked before it is decoded.
     let mut states = DirectSubscriber::<JointState>::new("/joint_states", check_joint_state)?;
     let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
     let spin = option_spin(&reconf.params, NODE);
+    let origin = Instant::now();
+    // Waits no longer than the watchdog's resolution needs.
+    let block = Duration::from_secs_f64((timeout / 2.0).clamp(1e-3, 0.02));
 
     while rosrust::is_ok() {
-        if let Some(msg) = states.recv(spin, Duration::from_millis(20)) {
+        if let Some(msg) = states.recv(spin, block) {
             let stamp = msg.header.stamp;
             match ep.on_state(nanos(&stamp), &msg.name, &msg.position, &msg.velocity) {
                 Ok(tick) => {
@@ -322,30 +463,47 @@ fn standalone(model: Model) -> Result<(), String> {
                     if let Err(e) = out.command.send(Exact(cmd)) {
                         rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /command: {}", NODE, e);
                     }
+                    if watch.fed(origin.elapsed().as_secs_f64()) {
+                        out.health.stale = false;
+                        out.health.resumed += 1;
+                        rosrust::ros_info!("{}: states back at t = {:.3} s; resumed from that state", NODE, ep.time());
+                        out.status("resumed", ep.time(), &ep.session, "");
+                    }
                     if tick == Tick::New {
                         out.after_tick(&ep.session, stamp);
                     }
                 }
                 Err(e) => {
                     rosrust::ros_warn_throttle!(1.0, "{}: /joint_states at t = {:.6} s refused, no command sent: {}", NODE, stamp.seconds(), e);
+                    out.health.states.record(e.kind.as_str(), &e.detail);
                 }
             }
         }
+        if watch.poll(origin.elapsed().as_secs_f64()) {
+            out.health.stale = true;
+            out.health.stale_periods = watch.stale_periods;
+            ep.restart_on_next_state();
+            rosrust::ros_warn!("{}: no joint state for {} s (t = {:.3} s): stale; the controller restarts from the next state", NODE, timeout, ep.time());
+            out.status("stale", ep.time(), &ep.session, &format!("no joint state for {timeout} s"));
+        }
         while let Some(msg) = targets.try_recv() {
             let (t, d) = (ep.time(), reconf.target_duration());
-            handle_target(&msg, &mut ep.session, t, d);
+            handle_target(&msg, &mut ep.session, t, d, &mut out.health);
         }
-        if let Some(config) = reconf.poll(&out, ep.time(), &ep.session) {
+        if let Some(config) = reconf.poll(&mut out, ep.time(), &ep.session) {
             let r = ep.reconfigure(config);
-            report_switch(r, &out, ep.time(), &ep.session);
+            report_switch(r, &mut out, ep.time(), &ep.session);
         }
+        out.health_if_changed(ep.time(), &ep.session);
     }
     Ok(())
 }
 
 /// Simulates the arm in-process and controls it.
 fn in_process(model: Model) -> Result<(), String> {
-    let (mut reconf, config) = Reconfigurer::start(&model, 0.1)?;
+    let params = private_params()?;
+    let mut out = Outputs::new(&params)?;
+    let (mut reconf, config) = Reconfigurer::start(&model, 0.1, &mut out)?;
     let params = reconf.params.clone();
     let period = option_f64(&params, "poll_period", 0.1, NODE);
     reconf.every = Every::hz(1.0 / period.max(1e-3));
@@ -359,7 +517,7 @@ fn in_process(model: Model) -> Result<(), String> {
     };
     let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", 0.0, NODE).max(0.0) };
     let steps = option_count(&params, "steps", NODE);
-    let mut out = Outputs::new(&params)?;
+    let (_, max_wrench) = input_bounds(&params, &mut out);
     let mut exp = Experiment::new(model, config).map_err(|e| e.to_string())?;
     let clock = StepClock::new(exp.sim.config.dt).map_err(|e| e.to_string())?;
     let names = exp.model().joint_names().to_vec();
@@ -375,7 +533,7 @@ fn in_process(model: Model) -> Result<(), String> {
     let joint_states = rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
-    let mut wrench = WrenchInput::new(NODE)?;
+    let mut wrench = WrenchInput::new(NODE, max_wrench)?;
     let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
 
     let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
@@ -405,9 +563,9 @@ fn in_process(model: Model) -> Result<(), String> {
         let t = exp.state.t;
         while let Some(m) = targets.try_recv() {
             let d = reconf.target_duration();
-            handle_target(&m, &mut exp.session, t, d);
+            handle_target(&m, &mut exp.session, t, d, &mut out.health);
         }
-        if let Some(f) = wrench.take() {
+        if let Some(f) = wrench.take(&mut out.health.inputs) {
             match exp.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, t);
@@ -417,10 +575,11 @@ fn in_process(model: Model) -> Result<(), String> {
                 }
             }
         }
-        if let Some(config) = reconf.poll(&out, t, &exp.session) {
+        if let Some(config) = reconf.poll(&mut out, t, &exp.session) {
             let r = exp.reconfigure(config);
-            report_switch(r, &out, t, &exp.session);
+            report_switch(r, &mut out, t, &exp.session);
         }
+        out.health_if_changed(t, &exp.session);
         exp.advance().map_err(|e| format!("step {k} (t = {t:.3} s): {e}"))?;
         out.after_tick(&exp.session, stamp);
         k += 1;

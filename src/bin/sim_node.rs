@@ -71,8 +71,9 @@ use ros_common::*;
 use task_space_control::tcpros_wire::check_joint_state;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
-use task_space_control::interface::{CycleStats, JointCommand, StepClock};
-use task_space_control::sim::{JointImpedance, SimSetup, SimState, Simulator, Watchdog, SIM_SETTINGS};
+use rosrust_msg::std_msgs::String as StringMsg;
+use task_space_control::interface::{CycleStats, JointCommand, Refusals, StepClock};
+use task_space_control::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
 use task_space_control::Model;
 
 const NODE: &str = "sim_node";
@@ -92,6 +93,8 @@ const NODE_OPTIONS: &[&str] = &[
     "stats_file",
     "spin_us",
     "tcpros_lane",
+    "max_wrench",
+    "status_period",
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,9 +114,11 @@ struct Options {
     real_time_factor: f64,
     stats_file: Option<String>,
     spin: Duration,
+    max_wrench: f64,
+    status_period: f64,
 }
 
-fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> Options {
+fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refused: &mut Vec<String>) -> Options {
     let mode = match option_str(params, "mode", "lockstep").as_str() {
         "lockstep" => Mode::Lockstep,
         "realtime" => Mode::Realtime,
@@ -129,23 +134,22 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64) -> O
             steps = Some((d / dt).round() as u64);
         }
     }
-    let positive = |name: &str, default: f64| {
-        let x = option_f64(params, name, default, NODE);
-        if x > 0.0 {
-            x
-        } else {
-            rosrust::ros_err!("{}: ~{} = {} must be > 0; using {}", NODE, name, x, default);
-            default
-        }
-    };
+    let mut positive = |name: &str, default: f64| positive_option(params, name, default, NODE, refused);
+    let display_rate = positive("display_rate", 30.0);
+    let resend_timeout = secs(positive("resend_timeout", 0.25));
+    let watchdog_timeout = positive("watchdog_timeout", 0.1);
+    let max_wrench = positive("max_wrench", DEFAULT_MAX_WRENCH);
+    let status_period = positive("status_period", 1.0);
     let rtf = option_f64(params, "real_time_factor", 0.0, NODE);
     Options {
         mode,
         steps,
-        display_rate: positive("display_rate", 30.0),
+        display_rate,
         min_subscribers: option_f64(params, "min_subscribers", 1.0, NODE).max(0.0) as usize,
-        resend_timeout: secs(positive("resend_timeout", 0.25)),
-        watchdog_timeout: positive("watchdog_timeout", 0.1),
+        resend_timeout,
+        watchdog_timeout,
+        max_wrench,
+        status_period,
         watchdog_damping: option_f64(params, "watchdog_damping", 10.0, NODE).max(0.0),
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
         stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
@@ -191,6 +195,21 @@ struct Sim {
     arrow: ArrowDisplay,
     wrench: WrenchInput,
     bench: Option<Bench>,
+    status: rosrust::Publisher<StringMsg>,
+    periodic: Every,
+    health: SimHealth,
+    reported: (u64, u64, u64, u64, bool),
+}
+
+/// What `sim_node`'s `~status` counts.
+#[derive(Default)]
+struct SimHealth {
+    commands: Refusals,
+    inputs: Refusals,
+    params_refused: Vec<String>,
+    refused_steps: u64,
+    last_refused_step: Option<String>,
+    holding: bool,
 }
 
 impl Sim {
@@ -222,7 +241,7 @@ impl Sim {
 
     /// A force from `/wrench`, if one arrived.
     fn take_wrench(&mut self) {
-        if let Some(f) = self.wrench.take() {
+        if let Some(f) = self.wrench.take(&mut self.health.inputs) {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
@@ -234,13 +253,68 @@ impl Sim {
         }
     }
 
-    /// One step under `self.tau`.
+    /// One step under `self.tau`. A step that would give a non-finite
+    /// state is refused by the simulator (`Simulator::try_step`): q and q̇
+    /// are kept, the clock goes on by dt, the refusal is logged (throttled)
+    /// and counted, and the run goes on.
     fn advance(&mut self) -> Result<(), String> {
-        self.sim
-            .step(&self.model, &mut self.state, &self.tau)
+        let outcome = self
+            .sim
+            .try_step(&self.model, &mut self.state, &self.tau)
             .map_err(|e| format!("step {} (t = {:.3} s): {e}", self.step, self.state.t))?;
+        if let StepOutcome::Refused(why) = outcome {
+            let msg = format!("step {} (t = {:.3} s) refused, the state kept: its {} would not be finite", self.step, self.state.t, why);
+            rosrust::ros_warn_throttle!(1.0, "{}: {}", NODE, msg);
+            self.health.refused_steps += 1;
+            self.health.last_refused_step = Some(msg);
+            self.state.t += self.sim.config.dt;
+        } else if self.sim.actuators().last_tick().saturated {
+            rosrust::ros_warn_throttle!(
+                5.0,
+                "{}: t = {:.3} s: commanded torque saturated by the actuators (torque_limits {}: {:?} N·m); counted in ~status",
+                NODE,
+                self.state.t,
+                self.sim.config.torque_limits,
+                self.sim.actuators().limits()
+            );
+        }
         self.step += 1;
         Ok(())
+    }
+
+    /// Publishes `~status` (latched JSON): `event`, the step and time, the
+    /// refusals and the actuators' saturation.
+    fn status(&mut self, event: &str, opts: &Options) {
+        self.reported = self.counts();
+        let json = serde_json::json!({
+            "event": event,
+            "step": self.step,
+            "t": self.state.t,
+            "mode": match opts.mode { Mode::Lockstep => "lockstep", Mode::Realtime => "realtime" },
+            "torque_limits": self.sim.config.torque_limits.to_string(),
+            "holding": self.health.holding,
+            "refused_steps": self.health.refused_steps,
+            "last_refused_step": self.health.last_refused_step,
+            "commands_refused": self.health.commands,
+            "inputs_refused": self.health.inputs,
+            "params_refused": self.health.params_refused,
+            "actuators": self.sim.actuators().stats(),
+        });
+        if let Err(e) = self.status.send(StringMsg { data: json.to_string() }) {
+            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish ~status: {}", NODE, e);
+        }
+    }
+
+    fn counts(&self) -> (u64, u64, u64, u64, bool) {
+        let sat: u64 = self.sim.actuators().stats().saturated_steps.iter().sum();
+        (self.health.commands.total, self.health.inputs.total, self.health.refused_steps, sat, self.health.holding)
+    }
+
+    /// Event `health` at most every `~status_period` s when a count changed.
+    fn status_if_changed(&mut self, opts: &Options) {
+        if self.periodic.due() && self.counts() != self.reported {
+            self.status("health", opts);
+        }
     }
 
     /// Takes a `/command`; false (with a throttled warning) if refused.
@@ -249,6 +323,7 @@ impl Sim {
             Ok(()) => true,
             Err(e) => {
                 rosrust::ros_warn_throttle!(1.0, "{}: /command refused: {}", NODE, e);
+                self.health.commands.record(e.kind.as_str(), &e.detail);
                 false
             }
         }
@@ -298,6 +373,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
     while rosrust::is_ok() {
         s.take_wrench();
         s.publish();
+        s.status_if_changed(opts);
         if opts.steps.is_some_and(|n| s.step >= n) {
             break;
         }
@@ -375,6 +451,7 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
             if holding {
                 rosrust::ros_info!("{}: commands coming in at t = {:.3} s", NODE, s.state.t);
                 holding = false;
+                s.health.holding = false;
             }
             s.commanded_torque();
         } else {
@@ -386,12 +463,14 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
                     s.state.t
                 );
                 holding = true;
+                s.health.holding = true;
             }
             let (sim, model, state, tau) = (&mut s.sim, &s.model, &s.state, &mut s.tau);
             sim.hold_torque(model, state, opts.watchdog_damping, tau).map_err(|e| format!("hold torque: {e}"))?;
         }
         s.advance()?;
         s.publish();
+        s.status_if_changed(opts);
         deadline = start + period.mul_f64((s.step - base_step) as f64);
         let now = Instant::now();
         if now > deadline + period * 50 {
@@ -421,9 +500,12 @@ fn take_commands(s: &mut Sim, commands: &mut Commands, watchdog: &mut Watchdog, 
 
 fn run() -> Result<(), String> {
     let params = private_params()?;
+    let mut params_refused = Vec::new();
     for (name, value) in &params {
         if !SIM_SETTINGS.contains(&name.as_str()) && !NODE_OPTIONS.contains(&name.as_str()) {
-            rosrust::ros_warn!("{}: unknown parameter ~{} ({:?}) ignored", NODE, name, value);
+            let msg = format!("unknown parameter `{name}` ({value:?}) refused (known: {} {})", SIM_SETTINGS.join(" "), NODE_OPTIONS.join(" "));
+            rosrust::ros_err!("{}: {}", NODE, msg);
+            params_refused.push(msg);
         }
     }
     let mut settings: Vec<(&str, &str)> = Vec::new();
@@ -434,20 +516,31 @@ fn run() -> Result<(), String> {
         match value {
             Ok(v) => settings.push((name.as_str(), v.as_str())),
             Err(e) => {
-                rosrust::ros_err!("{}: ~{} refused: {}", NODE, name, e);
+                let msg = format!("`{name}` refused: {e}");
+                rosrust::ros_err!("{}: {}", NODE, msg);
+                params_refused.push(msg);
             }
         }
     }
     let (mut setup, refused) = SimSetup::from_settings(settings.iter().copied());
     for e in refused {
-        rosrust::ros_err!("{}: parameter refused, default kept: {}", NODE, e);
+        let msg = format!("parameter refused, default kept: {e}");
+        rosrust::ros_err!("{}: {}", NODE, msg);
+        params_refused.push(msg);
     }
     let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
     let model = load_model(urdf_file.as_deref(), NODE)?;
     for e in setup.fit(&model) {
         rosrust::ros_err!("{}: {}", NODE, e);
     }
-    let opts = read_options(&params, setup.sim.dt);
+    let opts = read_options(&params, setup.sim.dt, &mut params_refused);
+    // The arm's actuators saturate by default in realtime mode (a real
+    // arm's), not in lockstep (the lab's runs, equal to the offline runner).
+    if opts.mode == Mode::Realtime && !params.contains_key("torque_limits") {
+        if let Err(e) = setup.set_value("torque_limits", "urdf") {
+            rosrust::ros_err!("{}: torque limits: {}", NODE, e);
+        }
+    }
     let frame = model.frame_id(&setup.frame).map_err(|e| e.to_string())?;
     let sim = Simulator::new(&model, frame, setup.sim.clone()).map_err(|e| e.to_string())?;
     let impedance = setup.impedance(model.nv).map_err(|e| e.to_string())?;
@@ -470,7 +563,9 @@ fn run() -> Result<(), String> {
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
     let mut commands = Commands::new("/command", check_joint_state)?;
-    let wrench = WrenchInput::new(NODE)?;
+    let wrench = WrenchInput::new(NODE, opts.max_wrench)?;
+    let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| format!("cannot advertise ~status: {e}"))?;
+    status.set_latching(true);
 
     let n = model.nv;
     let names = model.joint_names().to_vec();
@@ -489,11 +584,17 @@ fn run() -> Result<(), String> {
         arrow,
         wrench,
         bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
+        status,
+        periodic: Every::hz(1.0 / opts.status_period),
+        health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
+        reported: (0, 0, 0, 0, false),
     };
+    s.status("started", &opts);
     let result = match opts.mode {
         Mode::Lockstep => lockstep(&mut s, &opts, &mut commands),
         Mode::Realtime => realtime(&mut s, &opts, &mut commands),
     };
+    let non_finite = non_finite_states(&s);
     if let (Some(b), Ok(wall)) = (&mut s.bench, &result) {
         let wall = wall.as_secs_f64();
         let stats = serde_json::json!({
@@ -505,9 +606,16 @@ fn run() -> Result<(), String> {
             "wall_s": wall,
             "steps_per_s": s.step as f64 / wall.max(1e-9),
             "cycles": b.stats.summary(),
+            "refused_steps": s.health.refused_steps,
+            "commands_refused": s.health.commands,
+            "inputs_refused": s.health.inputs,
+            "torque_limits": s.sim.config.torque_limits.to_string(),
+            "actuators": s.sim.actuators().stats(),
+            "non_finite_states": non_finite,
         });
         write_stats(&b.path, &stats, NODE);
     }
+    s.status(if result.is_ok() { "done" } else { "failed" }, &opts);
     let result = result.map(|_| ());
     if opts.steps.is_some() && result.is_ok() {
         rosrust::ros_info!("{}: done after {} steps (t = {:.3} s)", NODE, s.step, s.state.t);
@@ -515,6 +623,12 @@ fn run() -> Result<(), String> {
         std::thread::sleep(Duration::from_millis(300));
     }
     result
+}
+
+/// Entries of the current state that are not finite (0 by construction:
+/// a step that would give one is refused; the stats say so).
+fn non_finite_states(s: &Sim) -> usize {
+    s.state.q.iter().chain(s.state.v.iter()).filter(|x| !x.is_finite()).count()
 }
 
 fn main() -> ExitCode {

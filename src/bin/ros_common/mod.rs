@@ -17,7 +17,7 @@ use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg,
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::{ColorRGBA, Header};
 use rosrust_msg::visualization_msgs::{Marker, MarkerArray};
-use task_space_control::interface::{force_arrow, MarkerShape, MarkerSpec, MARKER_FRAME};
+use task_space_control::interface::{check_wrench, force_arrow, MarkerShape, MarkerSpec, Refusals, MARKER_FRAME};
 use task_space_control::Model;
 
 /// A message published exactly as given. rosrust replaces a header stamp of
@@ -155,7 +155,11 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
     Ok(map
         .into_iter()
         .map(|(k, v)| {
-            let text = value_text(&v).ok_or_else(|| format!("`{k}`: {v} is not a number, list, boolean or string"));
+            let text = value_text(&v).ok_or_else(|| match v {
+                // An XML-RPC double NaN or Inf (`rosparam set ... .nan`) reads as null.
+                serde_json::Value::Null => "not a finite number (NaN, Inf or empty)".to_string(),
+                _ => format!("{v} is not a number, list, boolean or string"),
+            });
             (k, text)
         })
         .collect())
@@ -218,32 +222,47 @@ impl Every {
 
 /// `/wrench` (geometry_msgs/WrenchStamped, the force part, world frame),
 /// read in the loop's own thread: the latest acceptable force since the
-/// last [`take`](Self::take). Frames other than "" and `world`, and
-/// non-finite forces, are refused with a throttled warning; so is a message
-/// whose bytes are not a whole WrenchStamped.
+/// last [`take`](Self::take). Refused with a throttled warning and counted:
+/// frames other than "" and `world` (`wrench_frame`), non-finite forces
+/// (`wrench_not_finite`), forces above `~max_wrench` N (`wrench_too_large`,
+/// see `interface::check_wrench`); a message whose bytes are not a whole
+/// WrenchStamped is refused by the transport.
 pub struct WrenchInput {
     sub: tcpros::DirectSubscriber<WrenchStamped>,
     node: &'static str,
+    max_wrench: f64,
 }
 
+/// `~max_wrench` when not given (N): the lab pushes with 200 N.
+pub const DEFAULT_MAX_WRENCH: f64 = 500.0;
+
 impl WrenchInput {
-    /// Subscribes to `/wrench`.
-    pub fn new(node: &'static str) -> Result<Self, String> {
-        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", task_space_control::tcpros_wire::check_wrench_stamped)?, node })
+    /// Subscribes to `/wrench`; forces above `max_wrench` N are refused.
+    pub fn new(node: &'static str, max_wrench: f64) -> Result<Self, String> {
+        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", task_space_control::tcpros_wire::check_wrench_stamped)?, node, max_wrench })
     }
 
-    /// The force that arrived since the last call, if any (the latest).
-    pub fn take(&mut self) -> Option<[f64; 3]> {
+    /// The force that arrived since the last call, if any (the latest
+    /// acceptable one); refusals are counted in `refusals`.
+    pub fn take(&mut self, refusals: &mut Refusals) -> Option<[f64; 3]> {
         let mut latest = None;
         while let Some(w) = self.sub.try_recv() {
             let f = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z];
             let frame = w.header.frame_id.trim_start_matches('/');
-            if !(frame.is_empty() || frame == MARKER_FRAME) {
-                rosrust::ros_warn_throttle!(1.0, "{}: /wrench in frame `{}` refused: give the force in `world`", self.node, frame);
-            } else if f.iter().any(|x| !x.is_finite()) {
-                rosrust::ros_warn_throttle!(1.0, "{}: /wrench force {:?} is not finite; refused", self.node, f);
+            let refused = if !(frame.is_empty() || frame == MARKER_FRAME) {
+                Some(("wrench_frame", format!("/wrench in frame `{frame}` refused: give the force in `world`")))
             } else {
-                latest = Some(f);
+                check_wrench(&f, self.max_wrench).err().map(|e| {
+                    let class = if f.iter().all(|x| x.is_finite()) { "wrench_too_large" } else { "wrench_not_finite" };
+                    (class, format!("{e}; refused"))
+                })
+            };
+            match refused {
+                Some((class, msg)) => {
+                    rosrust::ros_warn_throttle!(1.0, "{}: {} ({})", self.node, msg, class);
+                    refusals.record(class, &msg);
+                }
+                None => latest = Some(f),
             }
         }
         latest
@@ -304,6 +323,27 @@ pub fn option_f64(params: &BTreeMap<String, Result<String, String>>, name: &str,
         },
         Some(Err(e)) => {
             rosrust::ros_err!("{}: ~{}: {}; using {}", node, name, e, default);
+            default
+        }
+    }
+}
+
+/// A number option that must be finite and > 0 (`~state_timeout`,
+/// `~max_wrench`, ...): a bad value is refused by name (logged, and added
+/// to `refused` for `~status`) and the default used.
+pub fn positive_option(params: &BTreeMap<String, Result<String, String>>, name: &str, default: f64, node: &str, refused: &mut Vec<String>) -> f64 {
+    let text = match params.get(name) {
+        None => return default,
+        Some(Ok(s)) if s.trim().is_empty() => return default,
+        Some(Ok(s)) => s.trim().to_string(),
+        Some(Err(e)) => e.clone(),
+    };
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => x,
+        _ => {
+            let msg = format!("`{name}` = `{text}` refused: must be a finite number > 0; using {default}");
+            rosrust::ros_err!("{}: {}", node, msg);
+            refused.push(msg);
             default
         }
     }
