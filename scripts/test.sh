@@ -7,7 +7,9 @@
 #    packages and a font for the plots (apt-get, as root or through sudo);
 # 2. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner), which need no ROS;
-# 3. builds the ROS nodes and runs every rostest in tests/ros/.
+# 3. builds the ROS nodes, runs every rostest in tests/ros/ and a 60 s soak
+#    of the realtime pair (scripts/soak.sh: no non-finite value, both nodes
+#    up to the end).
 #
 # TSC_SKIP_ROS=1 skips step 3 (and the ROS part of step 1).
 set -euo pipefail
@@ -40,3 +42,6 @@ scripts/build_ros.sh --locked
 
 echo "=== rostest"
 scripts/run_rostests.sh
+
+echo "=== soak, 60 s"
+DURATION="${TSC_SOAK_DURATION:-60}" scripts/soak.sh

@@ -10,7 +10,11 @@ the check asserts |difference| <= ~tolerance (default 0: bit for bit).
 
 Private params: ~exercise (2.1), ~steps (2000), ~timeout (s, 40),
 ~tolerance (0.0), ~check_markers (false: with true, also checks /ee_ref of
-a 6D task: five markers in frame world, and /orientation_error).
+a 6D task: five markers in frame world, and /orientation_error), ~sets
+(the offline run's --set NAME=VALUE, space separated, e.g.
+`torque_limits=urdf` when the nodes run with the limits on), ~saturated
+(false: with true, the run must have saturated some torque, so that the
+limits were exercised: some |tau| equals a URDF effort).
 """
 import math
 import time
@@ -22,7 +26,7 @@ from geometry_msgs.msg import Vector3Stamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
-from tsc_rostest import JOINT_NAMES, Collector, offline_run, stamp_step
+from tsc_rostest import EFFORT_LIMITS, JOINT_NAMES, Collector, offline_run, stamp_step
 
 
 class LockstepTest(unittest.TestCase):
@@ -32,6 +36,8 @@ class LockstepTest(unittest.TestCase):
         timeout = float(rospy.get_param("~timeout", 40.0))
         tol = float(rospy.get_param("~tolerance", 0.0))
         check_markers = bool(rospy.get_param("~check_markers", False))
+        sets = str(rospy.get_param("~sets", "")).split()
+        saturated = bool(rospy.get_param("~saturated", False))
         states = Collector("/joint_states", JointState)
         markers = Collector("/ee_ref", MarkerArray) if check_markers else None
         eo = Collector("/orientation_error", Vector3Stamped) if check_markers else None
@@ -59,7 +65,7 @@ class LockstepTest(unittest.TestCase):
         rospy.loginfo("lockstep_check: %d steps in %.3f s of wall clock: %.0f steps/s", steps, wall, steps / max(wall, 1e-9))
 
         duration = steps * 1e-3
-        log = offline_run(exercise, ["duration=%r" % duration])
+        log = offline_run(exercise, ["duration=%r" % duration] + sets)
         self.assertEqual(len(log["t"]), steps)
         worst = 0.0
         exact = True
@@ -78,8 +84,12 @@ class LockstepTest(unittest.TestCase):
                     if not d <= tol:
                         self.fail("step %d joint %d: ROS %r, offline %r (difference %g > %g)"
                                   % (k, i + 1, ros_value, off_value, d, tol))
-        rospy.loginfo("lockstep_check: %s: %d steps, worst difference %g, bit-identical: %s",
-                      exercise, steps, worst, exact)
+        at_limit = sum(1 for k in range(1, steps + 1) for i in range(6)
+                       if abs(by_step[k].effort[i]) == EFFORT_LIMITS[i])
+        rospy.loginfo("lockstep_check: %s %s: %d steps, worst difference %g, bit-identical: %s; %d torques at a URDF effort",
+                      exercise, " ".join(sets), steps, worst, exact, at_limit)
+        if saturated:
+            self.assertGreater(at_limit, 0, "no torque reached a limit: the limits were not exercised")
         self.assertTrue(math.isfinite(worst))
 
         if check_markers:

@@ -55,7 +55,7 @@ pub type Check = fn(&[u8]) -> Result<(), WireError>;
 
 /// How often the connector asks the master for publishers while none is
 /// connected, and once one is.
-const LOOKUP_UNCONNECTED: Duration = Duration::from_millis(100);
+const LOOKUP_UNCONNECTED: Duration = Duration::from_millis(50);
 const LOOKUP_CONNECTED: Duration = Duration::from_millis(1000);
 
 /// One connection to a publisher.
@@ -307,11 +307,17 @@ fn connector<T: Message>(
                 }
             }
         }
-        let any = connected.lock().map(|c| !c.is_empty()).unwrap_or(false);
-        let pause = if any { LOOKUP_CONNECTED } else { LOOKUP_UNCONNECTED };
+        let any = || connected.lock().map(|c| !c.is_empty()).unwrap_or(false);
+        let was_connected = any();
+        let pause = if was_connected { LOOKUP_CONNECTED } else { LOOKUP_UNCONNECTED };
         let until = Instant::now() + pause;
         while Instant::now() < until && !stop.load(Ordering::SeqCst) {
             std::thread::sleep(Duration::from_millis(50).min(pause));
+            // The last publisher went away (a simulator killed): look for
+            // its successor at the faster pace from now on.
+            if was_connected && !any() {
+                break;
+            }
         }
     }
 }
