@@ -125,12 +125,8 @@ fi
 
 if [ "$parts" != lockstep ]; then
   echo "bench_ros.sh: realtime, 1 kHz for $duration s" >&2
-  start controller_realtime.log "$bin/controller_node" __name:=controller_realtime "${common[@]}"
-  controller=$started
-  wait_for_publisher /command || fail "controller_node did not advertise /command"
-  start sim_realtime.log "$bin/sim_node" __name:=sim_realtime "${common[@]}" _mode:=realtime \
-    "_duration:=$duration" "_stats_file:=$work/realtime.json"
-  wait_for "$started" $((${duration%.*} + 60)) || fail "sim_node (realtime) failed or timed out"
+  start_realtime_pair realtime "$duration" "$work/realtime.json"
+  wait_for "$sim" $((${duration%.*} + 60)) || fail "sim_node (realtime) failed or timed out"
   stop "$controller"
   [ -s "$work/realtime.json" ] || fail "sim_node wrote no stats"
 fi

@@ -8,7 +8,10 @@
 # ROS_HOME, a rosmaster of its own on a free port ($ROS_MASTER_URI,
 # $master_pid), start LOG CMD... (background, output to $work/LOG, pid in
 # $started, stopped in reverse order at exit), stop PID, wait_for PID
-# SECONDS, wait_for_publisher TOPIC, fail MESSAGE.
+# SECONDS, wait_for_publisher TOPIC, fail MESSAGE, start_realtime_pair NAME
+# SECONDS STATS (controller_node, then sim_node in realtime mode for SECONDS
+# writing ~stats_file STATS, both named NAME; pids in $controller, $sim;
+# "${common[@]}" are the params of both).
 
 # shellcheck source=../setup.bash
 source "$repo/setup.bash"
@@ -127,3 +130,13 @@ sys.exit(1)
 EOF
 kill -0 "$master_pid" || fail "rosmaster exited"
 
+
+start_realtime_pair() {
+  local name=$1 seconds=$2 stats=$3
+  start "controller_$name.log" "$bin/controller_node" "__name:=controller_$name" "${common[@]}"
+  controller=$started
+  wait_for_publisher /command || fail "controller_node did not advertise /command"
+  start "sim_$name.log" "$bin/sim_node" "__name:=sim_$name" "${common[@]}" _mode:=realtime \
+    "_duration:=$seconds" "_stats_file:=$stats"
+  sim=$started
+}

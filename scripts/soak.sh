@@ -7,9 +7,9 @@
 #
 # Environment: DURATION (s, 600), EXERCISE (2.1: its sine starts at full
 # speed from rest, which saturates the UR5's efforts for a few steps, then
-# the arm tracks and holds; 3.6's law saturates all the time but winds the
-# wrist past any bound in minutes), KEEP=1 keeps the work folder (logs,
-# JSON).
+# the arm tracks and holds; 3.6's law saturates all the time, and in a
+# 20 s realtime run spun the wrist past its URDF limits most of the time),
+# KEEP=1 keeps the work folder (logs, JSON).
 #
 # Runs sim_node (~mode realtime, ~duration, ~stats_file) and controller_node
 # on a master of their own (scripts/ros_procs.sh, as scripts/bench_ros.sh),
@@ -46,12 +46,7 @@ rss_kb() {
 urdf="$repo/urdf/ur5.urdf"
 common=("_exercise:=$exercise" "_urdf_file:=$urdf")
 echo "soak.sh: realtime pair, exercise $exercise, $duration s at 1 kHz" >&2
-start controller.log "$bin/controller_node" __name:=controller_soak "${common[@]}"
-controller=$started
-wait_for_publisher /command || fail "controller_node did not advertise /command"
-start sim.log "$bin/sim_node" __name:=sim_soak "${common[@]}" _mode:=realtime \
-  "_duration:=$duration" "_stats_file:=$work/sim.json"
-sim=$started
+start_realtime_pair soak "$duration" "$work/sim.json"
 
 sleep 5
 kill -0 "$sim" 2>/dev/null || fail "sim_node exited at the start"

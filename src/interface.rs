@@ -196,7 +196,7 @@ impl StateBounds {
             for (i, &x) in xs.iter().enumerate() {
                 if x.abs() > max {
                     let name = names.get(i).map_or("?", |s| s.as_str());
-                    return Err(InputError::new(InputKind::BeyondBound, format!("joint state `{what}` of `{name}` = {x} is beyond the sanity bound ±{max} (~max_joint_{what})")));
+                    return Err(InputError::new(InputKind::BeyondBound, format!("joint state `{what}` of `{name}` = {x:e} is beyond the sanity bound ±{max} (~max_joint_{what})")));
                 }
             }
         }

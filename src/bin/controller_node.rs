@@ -39,9 +39,23 @@
 //! by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is how long the loop
 //! polls for the next state before it blocks.
 //!
-//! Messages that cannot be used (a missing joint, fields of the wrong
-//! length, NaN) are refused with a throttled warning, and no command is
-//! sent for them; so is a state the controller fails on.
+//! Messages that cannot be used (empty, a missing, unknown or repeated
+//! joint, fields of the wrong length, NaN or Inf, q or q̇ beyond
+//! `~max_joint_position` / `~max_joint_velocity`, 100 rad and 1000 rad/s)
+//! are refused with a throttled warning, counted by class in `~status`,
+//! and no command is sent for them; so is a state the controller fails on.
+//!
+//! Limits: the torques go through the library's limiter,
+//! `torque_limits` = the URDF efforts by default (`none` by default when
+//! `~mode` is lockstep: the lab's runs), `torque_rate_limit` off; a
+//! throttled warning when they act, the counts in `~status`, with the
+//! URDF position/velocity limit monitor's. Watchdog: no state accepted for
+//! `~state_timeout` s (0.05) makes `~status` say `stale`; the next good
+//! state restarts the controller from itself (`resumed`). `~status` also
+//! publishes `health` at most every `~status_period` s (1) when a count
+//! changed. A parameter that is NaN, Inf, negative where it must not be,
+//! of the wrong length or unknown is refused by name (log and `~status`)
+//! and the configuration in force stays.
 //!
 //! With `~simulate` true (or `~sim` = `in_process`) the node runs the
 //! simulator itself (the offline runner's step code) and publishes

@@ -52,6 +52,19 @@
 //! max), and the missed cycles (see there). It records into buffers
 //! allocated before the run, so it adds no allocation to the loop.
 //!
+//! Safety: it never exits on input. A `/command` that is empty, misses or
+//! repeats a joint, has a field of the wrong length or a non-finite value
+//! is refused (the last good one held); a `/wrench` above `~max_wrench` N
+//! (500) or not finite is refused; a step that would give a non-finite
+//! state, or one beyond `~max_joint_position` / `~max_joint_velocity`
+//! (100 rad, 1000 rad/s), is refused with the state kept and the clock
+//! going on. Each refusal is logged (throttled) and counted in `~status`
+//! (std_msgs/String, latched JSON: `started`, then `health` at most every
+//! `~status_period` s when a count changed, `done`) and in the
+//! `~stats_file`. In realtime mode the actuators saturate at the URDF
+//! efforts unless `~torque_limits` says otherwise (`none`, a list); in
+//! lockstep they do not (the lab's), unless set.
+//!
 //! The arm (private parameters, defaults from `~exercise`'s preset if
 //! given): `~q0` (default the lab's 0,-1,1,0.5,0,0.5), `~dt`,
 //! `~ext_force` [3], `~ext_force_start`, `~torque_limits`, `~frame`,
@@ -72,7 +85,7 @@ use task_space_control::tcpros_wire::check_joint_state;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
-use task_space_control::interface::{CycleStats, JointCommand, Refusals, StepClock};
+use task_space_control::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock};
 use task_space_control::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
 use task_space_control::Model;
 
@@ -94,6 +107,8 @@ const NODE_OPTIONS: &[&str] = &[
     "spin_us",
     "tcpros_lane",
     "max_wrench",
+    "max_joint_position",
+    "max_joint_velocity",
     "status_period",
 ];
 
@@ -116,6 +131,7 @@ struct Options {
     spin: Duration,
     max_wrench: f64,
     status_period: f64,
+    bounds: StateBounds,
 }
 
 fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refused: &mut Vec<String>) -> Options {
@@ -140,6 +156,8 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refu
     let watchdog_timeout = positive("watchdog_timeout", 0.1);
     let max_wrench = positive("max_wrench", DEFAULT_MAX_WRENCH);
     let status_period = positive("status_period", 1.0);
+    let d = StateBounds::DEFAULT;
+    let bounds = StateBounds::new(positive("max_joint_position", d.max_joint_position), positive("max_joint_velocity", d.max_joint_velocity)).unwrap_or(d);
     let rtf = option_f64(params, "real_time_factor", 0.0, NODE);
     Options {
         mode,
@@ -150,6 +168,7 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refu
         watchdog_timeout,
         max_wrench,
         status_period,
+        bounds,
         watchdog_damping: option_f64(params, "watchdog_damping", 10.0, NODE).max(0.0),
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
         stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
@@ -198,6 +217,9 @@ struct Sim {
     status: rosrust::Publisher<StringMsg>,
     periodic: Every,
     health: SimHealth,
+    bounds: StateBounds,
+    prev_q: Vec<f64>,
+    prev_v: Vec<f64>,
     reported: (u64, u64, u64, u64, bool),
 }
 
@@ -254,20 +276,38 @@ impl Sim {
     }
 
     /// One step under `self.tau`. A step that would give a non-finite
-    /// state is refused by the simulator (`Simulator::try_step`): q and q̇
-    /// are kept, the clock goes on by dt, the refusal is logged (throttled)
-    /// and counted, and the run goes on.
+    /// state is refused by the simulator (`Simulator::try_step`), and one
+    /// that would give a state beyond the sanity bounds
+    /// (`~max_joint_position`, `~max_joint_velocity`: finite, but no arm's,
+    /// and a state it could not come back from) by the node: q and q̇ are
+    /// kept, the clock goes on by dt, the refusal is logged (throttled) and
+    /// counted, and the run goes on. Allocation-free.
     fn advance(&mut self) -> Result<(), String> {
+        self.prev_q.copy_from_slice(self.state.q.as_slice());
+        self.prev_v.copy_from_slice(self.state.v.as_slice());
         let outcome = self
             .sim
             .try_step(&self.model, &mut self.state, &self.tau)
             .map_err(|e| format!("step {} (t = {:.3} s): {e}", self.step, self.state.t))?;
-        if let StepOutcome::Refused(why) = outcome {
-            let msg = format!("step {} (t = {:.3} s) refused, the state kept: its {} would not be finite", self.step, self.state.t, why);
+        let refused = match outcome {
+            StepOutcome::Refused(why) => {
+                self.state.t += self.sim.config.dt;
+                Some(format!("its {why} would not be finite"))
+            }
+            StepOutcome::Stepped => match self.bounds.check(&self.names, self.state.q.as_slice(), self.state.v.as_slice()) {
+                Ok(()) => None,
+                Err(e) => {
+                    self.state.q.as_mut_slice().copy_from_slice(&self.prev_q);
+                    self.state.v.as_mut_slice().copy_from_slice(&self.prev_v);
+                    Some(format!("it would give {}", e.detail.trim_start_matches("joint state ")))
+                }
+            },
+        };
+        if let Some(why) = refused {
+            let msg = format!("step {} (t = {:.3} s) refused, the state kept: {why}", self.step, self.state.t);
             rosrust::ros_warn_throttle!(1.0, "{}: {}", NODE, msg);
             self.health.refused_steps += 1;
             self.health.last_refused_step = Some(msg);
-            self.state.t += self.sim.config.dt;
         } else if self.sim.actuators().last_tick().saturated {
             rosrust::ros_warn_throttle!(
                 5.0,
@@ -587,6 +627,9 @@ fn run() -> Result<(), String> {
         status,
         periodic: Every::hz(1.0 / opts.status_period),
         health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
+        bounds: opts.bounds,
+        prev_q: vec![0.0; n],
+        prev_v: vec![0.0; n],
         reported: (0, 0, 0, 0, false),
     };
     s.status("started", &opts);
