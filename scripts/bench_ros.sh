@@ -66,124 +66,10 @@ baseline="${BASELINE:-10}"
 pin_cpu="${PIN_CPU:-$(($(nproc) - 1))}"
 exercise="${EXERCISE:-2.1}"
 
-# shellcheck source=../setup.bash
-source "$repo/setup.bash"
-target="${CARGO_TARGET_DIR:-$repo/target}"
-case "$target" in
-  /*) ;;
-  *) target="$PWD/$target" ;;
-esac
-bin="$target/devel/lib/task_space_control"
-for b in sim_node controller_node; do
-  if [ ! -x "$bin/$b" ]; then
-    echo "bench_ros.sh: $bin/$b missing; run scripts/build_ros.sh" >&2
-    exit 1
-  fi
-done
-py=/usr/bin/python3
-
-work="$(mktemp -d "${TMPDIR:-/tmp}/bench_ros.XXXXXX")"
-export ROS_HOME="$work/ros_home"
-mkdir -p "$ROS_HOME"
-unset ROS_IP
-export ROS_HOSTNAME=localhost
-
-# Every process started here, stopped in reverse order on exit.
-pids=()
-stop() {
-  local pid=$1 i
-  kill -0 "$pid" 2>/dev/null || return 0
-  kill -INT "$pid" 2>/dev/null || true
-  for i in $(seq 50); do
-    kill -0 "$pid" 2>/dev/null || break
-    sleep 0.1
-  done
-  if kill -0 "$pid" 2>/dev/null; then
-    kill -KILL "$pid" 2>/dev/null || true
-  fi
-  wait "$pid" 2>/dev/null || true
-}
-cleanup() {
-  local i
-  for ((i = ${#pids[@]} - 1; i >= 0; i--)); do
-    stop "${pids[i]}"
-  done
-  pids=()
-  if [ "${KEEP:-0}" = 1 ]; then
-    echo "bench_ros.sh: logs and JSON kept in $work" >&2
-  else
-    rm -rf "$work"
-  fi
-}
-trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
-
-# Starts "$@" in the background, output to the log $1 (in $work); the pid
-# goes to $started.
-started=
-start() {
-  local log="$work/$1"
-  shift
-  "$@" >"$log" 2>&1 &
-  started=$!
-  pids+=("$started")
-}
-
-# Waits up to $2 s for process $1 to end; its exit status, or 124 on timeout.
-wait_for() {
-  local pid=$1 limit=$2 t0=$SECONDS
-  while kill -0 "$pid" 2>/dev/null; do
-    if [ $((SECONDS - t0)) -ge "$limit" ]; then
-      return 124
-    fi
-    sleep 0.2
-  done
-  local rc=0
-  wait "$pid" || rc=$?
-  return "$rc"
-}
-
-# Waits up to 10 s until the master lists a publisher of topic $1.
-wait_for_publisher() {
-  "$py" - "$ROS_MASTER_URI" "$1" <<'EOF'
-import sys, time, xmlrpc.client
-master = xmlrpc.client.ServerProxy(sys.argv[1])
-for _ in range(100):
-    try:
-        code, _, (pubs, _, _) = master.getSystemState("/bench_ros")
-        if code == 1 and any(t == sys.argv[2] and nodes for t, nodes in pubs):
-            sys.exit(0)
-    except OSError:
-        pass
-    time.sleep(0.1)
-sys.exit(1)
-EOF
-}
-
-fail() {
-  echo "bench_ros.sh: $1; logs:" >&2
-  tail -n 20 "$work"/*.log >&2 || true
-  exit 1
-}
-
+tsc_script=bench_ros.sh
+# shellcheck source=ros_procs.sh
+source "$repo/scripts/ros_procs.sh"
 load_start="$(uptime)"
-port="$("$py" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
-export ROS_MASTER_URI="http://localhost:$port"
-start master.log rosmaster --core -p "$port"
-master_pid=$started
-"$py" - "$ROS_MASTER_URI" <<'EOF' || fail "rosmaster did not come up"
-import sys, time, xmlrpc.client
-for _ in range(100):
-    try:
-        xmlrpc.client.ServerProxy(sys.argv[1]).getPid("/bench_ros")
-        sys.exit(0)
-    except OSError:
-        time.sleep(0.1)
-sys.exit(1)
-EOF
-kill -0 "$master_pid" || fail "rosmaster exited"
-
 urdf="$repo/urdf/ur5.urdf"
 # Private parameters stay on the master after a node ends: each run has its
 # own node names, so no run inherits another's settings.
@@ -239,12 +125,8 @@ fi
 
 if [ "$parts" != lockstep ]; then
   echo "bench_ros.sh: realtime, 1 kHz for $duration s" >&2
-  start controller_realtime.log "$bin/controller_node" __name:=controller_realtime "${common[@]}"
-  controller=$started
-  wait_for_publisher /command || fail "controller_node did not advertise /command"
-  start sim_realtime.log "$bin/sim_node" __name:=sim_realtime "${common[@]}" _mode:=realtime \
-    "_duration:=$duration" "_stats_file:=$work/realtime.json"
-  wait_for "$started" $((${duration%.*} + 60)) || fail "sim_node (realtime) failed or timed out"
+  start_realtime_pair realtime "$duration" "$work/realtime.json"
+  wait_for "$sim" $((${duration%.*} + 60)) || fail "sim_node (realtime) failed or timed out"
   stop "$controller"
   [ -s "$work/realtime.json" ] || fail "sim_node wrote no stats"
 fi
