@@ -1,27 +1,39 @@
 #![allow(non_snake_case)]
 //! After `Data` exists, the dynamics algorithms allocate nothing: a counting
-//! global allocator sees zero allocations across many calls.
+//! global allocator sees zero allocations across many calls. It counts the
+//! test's own thread only: the test harness's threads may allocate meanwhile
+//! (seen once in a full-suite run under load: 4 allocations in 100 rounds).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use nalgebra::Matrix6xX;
 use task_space_control::algorithms::*;
 use task_space_control::{Data, Model};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -38,7 +50,7 @@ fn dynamics_algorithms_do_not_allocate() {
     let q = [0.1, -1.0, 1.2, 0.5, 0.4, 0.5];
     let v = [0.3, -0.2, 0.1, 0.5, -0.4, 0.2];
     let a = [1.0, 2.0, -1.0, 0.5, 0.0, 3.0];
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocs();
     for _ in 0..100 {
         forward_kinematics(&model, &mut data, &q).unwrap();
         update_frame_placements(&model, &mut data);
@@ -57,10 +69,10 @@ fn dynamics_algorithms_do_not_allocate() {
         aba(&model, &mut data, &q, &v, &tau).unwrap();
         compute_all_terms(&model, &mut data, &q, &v).unwrap();
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocs();
     assert_eq!(after - before, 0, "allocations in the dynamics algorithms");
     // The counter does count: a Vec allocates.
     let v: Vec<u8> = Vec::with_capacity(16);
-    assert!(ALLOCS.load(Ordering::SeqCst) > after);
+    assert!(allocs() > after);
     drop(v);
 }
