@@ -87,6 +87,7 @@ use rosrust_msg::visualization_msgs::MarkerArray;
 use task_space_control::experiment::{ControlSession, Experiment, ExperimentConfig};
 use task_space_control::interface::{ee_markers, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
 use task_space_control::orientation::orientation_error;
+use task_space_control::sim::StepOutcome;
 use task_space_control::Model;
 
 const NODE: &str = "controller_node";
@@ -169,6 +170,9 @@ struct Health {
     stale: bool,
     stale_periods: u64,
     resumed: u64,
+    /// In-process simulation: steps refused (the state kept).
+    refused_steps: u64,
+    last_refused_step: Option<String>,
 }
 
 impl Health {
@@ -191,6 +195,8 @@ impl Health {
             "states_refused": self.states,
             "inputs_refused": self.inputs,
             "params_refused": self.params_refused,
+            "refused_steps": self.refused_steps,
+            "last_refused_step": self.last_refused_step,
         })
     }
 
@@ -200,7 +206,7 @@ impl Health {
         let j = session.joint_limits().stats();
         let sum = |v: &[u64]| v.iter().sum::<u64>();
         let limits = sum(&t.saturated_steps) + t.rate_limited_steps + sum(&j.position_limit_steps) + sum(&j.velocity_limit_steps);
-        (self.states.total, self.inputs.total, self.params_refused.len(), self.stale, limits)
+        (self.states.total + self.refused_steps, self.inputs.total, self.params_refused.len(), self.stale, limits)
     }
 }
 
@@ -531,10 +537,11 @@ fn in_process(model: Model) -> Result<(), String> {
     };
     let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", 0.0, NODE).max(0.0) };
     let steps = option_count(&params, "steps", NODE);
-    let (_, max_wrench) = input_bounds(&params, &mut out);
+    let (bounds, max_wrench) = input_bounds(&params, &mut out);
     let mut exp = Experiment::new(model, config).map_err(|e| e.to_string())?;
     let clock = StepClock::new(exp.sim.config.dt).map_err(|e| e.to_string())?;
     let names = exp.model().joint_names().to_vec();
+    let (mut prev_q, mut prev_v) = (exp.state.q.clone(), exp.state.v.clone());
     rosrust::ros_info!(
         "{}: simulating in-process ({}), running {} (exercise {})",
         NODE,
@@ -594,7 +601,30 @@ fn in_process(model: Model) -> Result<(), String> {
             report_switch(r, &mut out, t, &exp.session);
         }
         out.health_if_changed(t, &exp.session);
-        exp.advance().map_err(|e| format!("step {k} (t = {t:.3} s): {e}"))?;
+        // A bad step never ends the simulation: one that would give a
+        // non-finite state (the simulator) or a state beyond the sanity
+        // bounds (here), or whose state the controller refuses, is refused,
+        // q and q̇ kept, the clock moved on by dt, and reported.
+        prev_q.copy_from(&exp.state.q);
+        prev_v.copy_from(&exp.state.v);
+        let refused = match exp.try_advance() {
+            Ok(StepOutcome::Stepped) => match bounds.check(&names, exp.state.q.as_slice(), exp.state.v.as_slice()) {
+                Ok(()) => None,
+                Err(e) => {
+                    exp.state.q.copy_from(&prev_q);
+                    exp.state.v.copy_from(&prev_v);
+                    Some(format!("it would give {}", e.detail.trim_start_matches("joint state ")))
+                }
+            },
+            Ok(StepOutcome::Refused(why)) => Some(format!("its {why} would not be finite")),
+            Err(e) => Some(format!("the controller refused the state: {e}")),
+        };
+        if let Some(why) = refused {
+            let msg = format!("step {k} (t = {t:.3} s) refused, the state kept: {why}");
+            rosrust::ros_warn_throttle!(1.0, "{}: {}", NODE, msg);
+            out.health.refused_steps += 1;
+            out.health.last_refused_step = Some(msg);
+        }
         out.after_tick(&exp.session, stamp);
         k += 1;
         if rtf > 0.0 {

@@ -12,7 +12,7 @@ use crate::control::{TaskReference, TaskState};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::orientation::{orientation_error, rot2eul, Unwrapper};
-use crate::sim::{SimState, Simulator};
+use crate::sim::{SimState, Simulator, StepOutcome};
 
 /// Joint speed beyond which a run counts as diverged (rad/s).
 pub const DIVERGED_JOINT_SPEED: f64 = 1e3;
@@ -97,6 +97,26 @@ impl Experiment {
         self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice())?;
         self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice())?;
         Ok(())
+    }
+
+    /// One step for a node that must not stop on a bad step: the
+    /// controller's tick, then [`Simulator::try_step`]. A step that would
+    /// give a non-finite state is refused: q and q̇ are kept, the time moves
+    /// on by dt, and `Ok(StepOutcome::Refused)` says what was not finite.
+    /// `Err` when the controller refused the state (its torque would not be
+    /// finite): then too q and q̇ are kept and the time moves on by dt. The
+    /// offline runner uses [`Experiment::advance`], which stops there.
+    pub fn try_advance(&mut self) -> Result<StepOutcome> {
+        let t = self.state.t;
+        if let Err(e) = self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice()) {
+            self.state.t += self.sim.config.dt;
+            return Err(e);
+        }
+        let outcome = self.sim.try_step(&self.session.model, &mut self.state, self.session.torque().as_slice())?;
+        if let StepOutcome::Refused(_) = outcome {
+            self.state.t += self.sim.config.dt;
+        }
+        Ok(outcome)
     }
 
     /// Switches the configuration between two steps
@@ -197,6 +217,37 @@ pub fn run_preset(name: &str, sets: &[String], model: Model) -> Result<(Experime
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_node_step_refuses_a_non_finite_state_and_goes_on() {
+        let model = crate::cli::load_model(None).unwrap();
+        let cfg = ExperimentConfig::preset("2.1").unwrap();
+        let mut a = Experiment::new(model.clone(), cfg.clone()).unwrap();
+        let mut b = Experiment::new(model, cfg).unwrap();
+        for _ in 0..100 {
+            a.advance().unwrap();
+            assert_eq!(b.try_advance().unwrap(), StepOutcome::Stepped);
+        }
+        assert_eq!(a.state, b.state, "a good step is the runner's step, bit for bit");
+        // A force no arm could take: within a few steps q̈ overflows; that
+        // step is refused, the state kept and the clock moved on.
+        b.sim.set_constant_force([0.0, 0.0, 1e308]).unwrap();
+        let mut refused = 0;
+        for _ in 0..200 {
+            let before = b.state.clone();
+            match b.try_advance() {
+                Ok(StepOutcome::Stepped) => {}
+                Ok(StepOutcome::Refused(_)) | Err(_) => {
+                    refused += 1;
+                    assert_eq!((&b.state.q, &b.state.v), (&before.q, &before.v));
+                    assert_eq!(b.state.t, before.t + b.sim.config.dt);
+                }
+            }
+            assert!(b.state.q.iter().chain(b.state.v.iter()).all(|x| x.is_finite()), "the state stays finite");
+        }
+        assert!(refused > 0, "no step was refused");
+        assert!(b.advance().is_err(), "the runner's step stops where a node's is refused");
+    }
 
     #[test]
     fn advancing_without_a_log_follows_the_logged_run_exactly() {
