@@ -38,6 +38,7 @@ homes="${TSC_ROSTEST_HOME:-$target/rostest}"
 
 passed=0
 failed=0
+failed_names=()
 for t in "${tests[@]}"; do
   name="$(basename "$t" .test)"
   home="$homes/$name"
@@ -56,7 +57,32 @@ for t in "${tests[@]}"; do
   else
     echo "--- $name: FAILED ($((SECONDS - start)) s); logs and results in $home"
     failed=$((failed + 1))
+    failed_names+=("$name")
   fi
+done
+
+# The failures again at the end, where a log's tail shows them: each failed
+# test's name and the failure text of its JUnit results.
+for name in "${failed_names[@]}"; do
+  echo "=== FAILED: $name"
+  shopt -s nullglob
+  for xml in "$homes/$name"/test_results/*/*.xml; do
+    python3 - "$xml" <<'PY' || true
+import sys
+import xml.etree.ElementTree as ET
+try:
+    root = ET.parse(sys.argv[1]).getroot()
+except Exception as e:
+    print(f"  (cannot read {sys.argv[1]}: {e})")
+    sys.exit(0)
+for case in root.iter("testcase"):
+    for bad in list(case.findall("failure")) + list(case.findall("error")):
+        text = (bad.get("message") or "") + "\n" + (bad.text or "")
+        lines = [l for l in text.strip().splitlines() if l.strip()]
+        print(f"  {case.get('name')}: " + "\n  ".join(lines[-25:]))
+PY
+  done
+  shopt -u nullglob
 done
 
 echo "rostest: $passed passed, $failed failed"
