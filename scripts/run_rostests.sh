@@ -36,37 +36,10 @@ case "$target" in
 esac
 homes="${TSC_ROSTEST_HOME:-$target/rostest}"
 
-passed=0
-failed=0
-failed_names=()
-for t in "${tests[@]}"; do
-  name="$(basename "$t" .test)"
-  home="$homes/$name"
-  rm -rf "$home"
-  mkdir -p "$home"
-  echo "=== rostest $name"
-  if [ ! -f "$t" ]; then
-    echo "--- $name: FAILED (no such file: $t)"
-    failed=$((failed + 1))
-    continue
-  fi
-  start=$SECONDS
-  if ROS_HOME="$home" rostest "$t"; then
-    echo "--- $name: passed ($((SECONDS - start)) s)"
-    passed=$((passed + 1))
-  else
-    echo "--- $name: FAILED ($((SECONDS - start)) s); logs and results in $home"
-    failed=$((failed + 1))
-    failed_names+=("$name")
-  fi
-done
-
-# The failures again at the end, where a log's tail shows them: each failed
-# test's name and the failure text of its JUnit results.
-for name in "${failed_names[@]}"; do
-  echo "=== FAILED: $name"
+# The failure text of the JUnit results under a test's ROS_HOME.
+failure_text() {
   shopt -s nullglob
-  for xml in "$homes/$name"/test_results/*/*.xml; do
+  for xml in "$1"/test_results/*/*.xml; do
     python3 - "$xml" <<'PY' || true
 import sys
 import xml.etree.ElementTree as ET
@@ -83,6 +56,61 @@ for case in root.iter("testcase"):
 PY
   done
   shopt -u nullglob
+}
+
+# A test that fails is run once more (TSC_ROSTEST_TRIES=1 turns this off):
+# several of them check timing on 2 shared cores, where a load spike can
+# cost a rate check. A test that passes only on its second try counts as
+# passed and is named at the end, with the first try's failure.
+tries="${TSC_ROSTEST_TRIES:-2}"
+
+passed=0
+failed=0
+failed_names=()
+retried_names=()
+for t in "${tests[@]}"; do
+  name="$(basename "$t" .test)"
+  home="$homes/$name"
+  rm -rf "$home" "$home".try*
+  echo "=== rostest $name"
+  if [ ! -f "$t" ]; then
+    echo "--- $name: FAILED (no such file: $t)"
+    failed=$((failed + 1))
+    failed_names+=("$name")
+    continue
+  fi
+  ok=0
+  for try in $(seq 1 "$tries"); do
+    if [ "$try" -gt 1 ]; then
+      mv "$home" "$home.try$((try - 1))"
+      echo "=== rostest $name, try $try"
+    fi
+    mkdir -p "$home"
+    start=$SECONDS
+    if ROS_HOME="$home" rostest "$t"; then
+      echo "--- $name: passed ($((SECONDS - start)) s)"
+      ok=1
+      break
+    fi
+    echo "--- $name: FAILED ($((SECONDS - start)) s); logs and results in $home"
+  done
+  if [ "$ok" = 1 ]; then
+    passed=$((passed + 1))
+    [ -d "$home.try1" ] && retried_names+=("$name")
+  else
+    failed=$((failed + 1))
+    failed_names+=("$name")
+  fi
+done
+
+# What went wrong, again at the end where a log's tail shows it.
+for name in "${retried_names[@]}"; do
+  echo "=== passed on a later try: $name; the first try failed:"
+  failure_text "$homes/$name.try1"
+done
+for name in "${failed_names[@]}"; do
+  echo "=== FAILED: $name"
+  failure_text "$homes/$name"
 done
 
 echo "rostest: $passed passed, $failed failed"

@@ -289,7 +289,7 @@ pub fn force_arrow(p: &Vector3<f64>, force: &Vector3<f64>) -> Option<MarkerSpec>
 /// Longest run of additions [`StepClock`] does to reach a step; beyond it
 /// a stamp is taken as plain seconds (a wall-clock stamp that happens to
 /// fall on the grid would otherwise mean 10¹² additions).
-const MAX_CLOCK_ADVANCE: u64 = 10_000_000;
+pub const MAX_CLOCK_ADVANCE: u64 = 10_000_000;
 
 /// Simulated time on a grid of steps of dt, as carried by message stamps.
 ///

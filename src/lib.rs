@@ -40,7 +40,96 @@
 //! * [`control`] — the lab's controllers behind one trait.
 //! * [`sim`] — the simulated arm.
 //! * [`experiment`] — exercise presets, the offline runner, logs and plots.
+//! * [`interface`] — what the ROS nodes do that needs no ROS: input checks,
+//!   the joint map, the live configuration, the watchdog, cycle statistics.
+//!
+//! ## Dynamics
+//!
+//! A [`Model`] is built once from URDF; a [`Data`] holds every buffer the
+//! algorithms write, so calling them allocates nothing. RNEA and ABA are
+//! inverses of each other:
+//!
+//! ```
+//! use task_space_control::{algorithms, Data, Model};
+//!
+//! let model = Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/ur5.urdf"))?;
+//! let mut data = Data::new(&model);
+//! let (q, v, a) = ([0.0, -1.0, 1.0, 0.5, 0.0, 0.5], [0.3; 6], [1.0; 6]);
+//! algorithms::rnea(&model, &mut data, &q, &v, &a)?;
+//! let tau = data.tau.clone();
+//! algorithms::aba(&model, &mut data, &q, &v, tau.as_slice())?;
+//! assert!(data.ddq.iter().zip(&a).all(|(x, y)| (x - y).abs() < 1e-9));
+//! # Ok::<(), task_space_control::Error>(())
+//! ```
+//!
+//! ## An exercise, offline
+//!
+//! A preset (the lab's exercise), changed with the runner's `--set` names,
+//! run to its end; [`experiment::metrics`] gives what `metrics.json` holds:
+//!
+//! ```
+//! use task_space_control::experiment::{metrics, Experiment, ExperimentConfig};
+//!
+//! let mut config = ExperimentConfig::preset("2.1")?;
+//! config.set("duration=1.5")?;
+//! let model = task_space_control::cli::load_model(None)?; // the built-in UR5
+//! let mut exp = Experiment::new(model, config)?;
+//! let mut log = exp.new_log()?;
+//! let outcome = exp.run(&mut log, |_, _| {});
+//! assert!(outcome.diverged.is_none());
+//! let m = metrics::compute_default(&log)?;
+//! assert!(m.position_error.norm.steady_state < 0.005, "{} m", m.position_error.norm.steady_state);
+//! # Ok::<(), task_space_control::Error>(())
+//! ```
+//!
+//! ## A law of your own
+//!
+//! Implement [`control::Controller`] and hand it to
+//! [`experiment::Experiment::with_controller`]: the runner gives it the
+//! task state (kinematics, Jacobians, M, h) and the reference every tick.
+//! Here a joint PD around the start posture with h compensated, which holds
+//! the arm while the preset's reference moves away. (Its damping is small:
+//! the UR5's last link is light, and the semi-implicit step holds a joint
+//! damping d only while d·dt < 2m; with d = 40 this run diverges in a
+//! tenth of a second. [`experiment::step_check`] tells the largest value.)
+//!
+//! ```
+//! use task_space_control::control::{Controller, TaskReference, TaskState};
+//! use task_space_control::experiment::{Experiment, ExperimentConfig};
+//! use task_space_control::{Model, Result};
+//!
+//! struct Hold { q0: Vec<f64> }
+//!
+//! impl Controller for Hold {
+//!     fn name(&self) -> &'static str { "hold" }
+//!     fn start(&mut self, _model: &Model, s: &TaskState) -> Result<()> {
+//!         self.q0.copy_from_slice(s.q.as_slice());
+//!         Ok(())
+//!     }
+//!     fn compute(&mut self, _model: &Model, s: &TaskState, _r: &TaskReference, tau: &mut [f64]) -> Result<()> {
+//!         for i in 0..tau.len() {
+//!             tau[i] = s.data.nle[i] + 400.0 * (self.q0[i] - s.q[i]) - 0.1 * s.v[i];
+//!         }
+//!         Ok(())
+//!     }
+//! }
+//!
+//! let config = ExperimentConfig::preset("2.1")?;
+//! let model = task_space_control::cli::load_model(None)?;
+//! let q0 = config.q0.clone();
+//! let law = Box::new(Hold { q0: vec![0.0; model.nv] });
+//! let mut exp = Experiment::with_controller(model, config, law)?;
+//! let mut log = exp.new_log()?;
+//! let outcome = exp.run(&mut log, |_, _| {});
+//! assert!(outcome.diverged.is_none());
+//! let q_end = exp.task().q.clone();
+//! assert!(q_end.iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-9));
+//! # Ok::<(), task_space_control::Error>(())
+//! ```
+//!
+//! `examples/cartesian_impedance.rs` is a complete law written this way.
 #![allow(non_snake_case)]
+#![warn(missing_docs)]
 
 pub mod algorithms;
 pub mod cli;

@@ -19,18 +19,39 @@ pub const MAX_FRAME: usize = 64 << 20;
 /// What is wrong with bytes read from a TCPROS connection.
 #[derive(Debug, thiserror::Error)]
 pub enum WireError {
+    /// A connection header announcing more than [`MAX_FRAME`] bytes.
     #[error("a header of {0} bytes announced (at most {MAX_FRAME})")]
     HeaderTooLong(usize),
+    /// A message announcing more than [`MAX_FRAME`] bytes.
     #[error("a message of {0} bytes announced (at most {MAX_FRAME})")]
     MessageTooLong(usize),
+    /// A header field longer than what is left of the header.
     #[error("a header field is cut short: {wanted} bytes announced, {left} left")]
-    FieldCutShort { wanted: usize, left: usize },
+    FieldCutShort {
+        /// The field's announced length.
+        wanted: usize,
+        /// The bytes left in the header.
+        left: usize,
+    },
+    /// A header field that is not `key=value`.
     #[error("header field `{0}` has no `=`")]
     NoEquals(String),
+    /// A message field (array, string) longer than what is left of the message.
     #[error("{what} at byte {at}: {wanted} bytes announced, {left} left")]
-    Truncated { what: &'static str, at: usize, wanted: usize, left: usize },
+    Truncated {
+        /// The field.
+        what: &'static str,
+        /// Its offset in the message.
+        at: usize,
+        /// The bytes it announces.
+        wanted: usize,
+        /// The bytes left.
+        left: usize,
+    },
+    /// Bytes after the last field of a message.
     #[error("{0} bytes left after the message's last field")]
     Trailing(usize),
+    /// The socket's own error.
     #[error("{0}")]
     Io(#[from] io::Error),
 }

@@ -84,8 +84,8 @@ impl RunArgs {
 }
 
 /// Runs every exercise; returns the reports. Every exercise and override is
-/// checked before any runs. Prints progress to stderr (see
-/// [`super::progress`]) and the summary table to stdout.
+/// checked before any runs. Prints progress to stderr (a bar on a terminal,
+/// a plain line per exercise otherwise) and the summary table to stdout.
 pub fn run(args: &RunArgs) -> Result<Vec<Report>> {
     // Every exercise and override, and its gains against the step, checked
     // before any runs. `--urdf` wins over a preset's `urdf:`.

@@ -70,8 +70,11 @@ pub struct ErrorStats {
 /// Euclidean norm.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct VectorErrorStats {
+    /// Statistics of the x component.
     pub x: ErrorStats,
+    /// Of the y component.
     pub y: ErrorStats,
+    /// Of the z component.
     pub z: ErrorStats,
     /// Statistics of ‖e‖.
     pub norm: ErrorStats,

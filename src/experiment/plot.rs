@@ -116,12 +116,16 @@ pub enum TraceStyle {
 /// One signal of a panel; `values[i]` is the value at `Figure::time[i]`.
 #[derive(Debug, Clone)]
 pub struct Trace<'a> {
+    /// The legend's text.
     pub label: String,
+    /// One value per time sample.
     pub values: &'a [f64],
+    /// How it is drawn.
     pub style: TraceStyle,
 }
 
 impl<'a> Trace<'a> {
+    /// A trace of `values` labelled `label`.
     pub fn new(label: impl Into<String>, values: &'a [f64], style: TraceStyle) -> Self {
         Self {
             label: label.into(),
@@ -134,13 +138,16 @@ impl<'a> Trace<'a> {
 /// One subplot: a y-axis label (with unit) and its traces.
 #[derive(Debug, Clone)]
 pub struct Panel<'a> {
+    /// The y axis' label, with its unit.
     pub ylabel: String,
+    /// The signals drawn.
     pub traces: Vec<Trace<'a>>,
 }
 
 /// A titled grid of panels sharing the time axis.
 #[derive(Debug, Clone)]
 pub struct Figure<'a> {
+    /// The title above the grid.
     pub title: String,
     /// Label of the shared x axis, e.g. `"time [s]"`.
     pub xlabel: String,

@@ -82,19 +82,40 @@ impl SimConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NonFiniteStep {
     /// The commanded torque of joint `joint` (0-based).
-    Command { joint: usize },
+    Command {
+        /// The joint, 0-based.
+        joint: usize,
+    },
     /// The position of joint `joint` in the state handed in.
-    Position { joint: usize },
+    Position {
+        /// The joint, 0-based.
+        joint: usize,
+    },
     /// The velocity of joint `joint` in the state handed in.
-    Velocity { joint: usize },
+    Velocity {
+        /// The joint, 0-based.
+        joint: usize,
+    },
     /// The torque of joint `joint` with the external force added.
-    Torque { joint: usize },
+    Torque {
+        /// The joint, 0-based.
+        joint: usize,
+    },
     /// The acceleration of joint `joint`.
-    Acceleration { joint: usize },
+    Acceleration {
+        /// The joint, 0-based.
+        joint: usize,
+    },
     /// The next velocity of joint `joint`.
-    NextVelocity { joint: usize },
+    NextVelocity {
+        /// The joint, 0-based.
+        joint: usize,
+    },
     /// The next position of joint `joint`.
-    NextPosition { joint: usize },
+    NextPosition {
+        /// The joint, 0-based.
+        joint: usize,
+    },
 }
 
 impl std::fmt::Display for NonFiniteStep {

@@ -8,8 +8,11 @@ On a master of its own (a free port; rostest's master is not touched):
    the same port (empty: no registrations, no parameters).
 3. What must hold: both nodes stay up and the pair keeps running over the
    connections it has (sim_node ends its 9000 steps and writes its stats:
-   fewer than 5 % missed commands over the run, so the controller answered
-   through the outage and after it).
+   the controller answered at least 95 % of the states, through the outage
+   and after it, and no answer took a second). How many answers came
+   later than the next step is timing, not connectivity: a starting
+   rosmaster loads the 2 cores (6.9 % missed commands seen in a CI run
+   that otherwise passed), so it is only bounded loosely (25 %).
 4. What happens to the graph, checked so the README stays true: after the
    restart the new master lists neither node's publications (rosrust
    registers once, at start, and does not register again).
@@ -108,7 +111,10 @@ class MasterRestartTest(unittest.TestCase):
                           s["steps"], c["missed_commands"], 100 * missed, c["latency_p50_us"], c["latency_p99_us"],
                           c["latency_max_us"], sorted(after))
             self.assertEqual(s["steps"], 9000)
-            self.assertLess(missed, 0.05, "the pair stopped talking during or after the outage")
+            answered = c["answered"] / max(c["steps"], 1)
+            self.assertGreaterEqual(answered, 0.95, "the controller stopped answering during or after the outage")
+            self.assertLess(c["latency_max_us"], 1e6, "an answer took more than a second: the pair stalled")
+            self.assertLess(missed, 0.25, "most commands came too late for their step")
             # rosrust does not register again with a new master.
             self.assertNotIn("/joint_states", after, "sim_node registered again: update the README")
             self.assertNotIn("/command", after, "controller_node registered again: update the README")
