@@ -12,6 +12,8 @@ use std::path::Path;
 use std::process::Command;
 
 use task_space_control::cli::{load_model, load_model_locked};
+use task_space_control::control::TaskState;
+use task_space_control::experiment::metrics::compute_default;
 use task_space_control::experiment::{check_gains, Experiment, ExperimentConfig, GainSpace, GainWarning, PRESETS};
 use task_space_control::sim::{SimConfig, SimState, Simulator};
 use task_space_control::Model;
@@ -146,7 +148,7 @@ fn the_panda_tracks_the_lab_sine_under_2_mm_after_the_transient() {
 
 #[test]
 fn every_panda_preset_runs_without_warning_or_divergence() {
-    for name in ["1.5", "2.1", "3.1"] {
+    for name in ["1.5", "2.1", "3.1", "3.6"] {
         let Some((model, cfg)) = panda_preset(name) else { return };
         assert!(check_gains(&model, &cfg).unwrap().is_empty(), "{name}");
         let (_, diverged) = run(&model, &cfg);
@@ -157,6 +159,70 @@ fn every_panda_preset_runs_without_warning_or_divergence() {
     cfg.set("do=30").unwrap();
     let w = check_gains(&model, &cfg).unwrap();
     assert!(w.iter().any(|w| w.gain == "do" && w.target == "rz"), "{w:?}");
+}
+
+#[test]
+fn the_panda_tracks_the_lab_3_6_with_the_postural_task_in_the_null_space() {
+    let Some((model, cfg)) = panda_preset("3.6") else { return };
+    let (log, diverged) = run(&model, &cfg);
+    assert_eq!(diverged, None);
+    let m = compute_default(&log).unwrap();
+    // Measured: position RMS x/y/z 1.31/0.60/1.25 mm, orientation 0.0135 rad.
+    assert!(m.position_error.norm.rms < 3e-3, "position rms {} m", m.position_error.norm.rms);
+    assert!(m.orientation_error.norm.rms < 0.03, "orientation rms {} rad", m.orientation_error.norm.rms);
+    // The lab's projector lets the postural torque into the task (6.4 mm,
+    // 0.72 rad measured); without the postural gains the self-motion is
+    // held by nothing and the hand drifts (33 mm in x measured).
+    for (set, factor) in [("null_space=lab", 2.0), ("kq=0", 2.0)] {
+        let mut c = cfg.clone();
+        c.set(set).unwrap();
+        if set == "kq=0" {
+            c.set("dq=0").unwrap();
+        }
+        let (log, _) = run(&model, &c);
+        let other = compute_default(&log).unwrap();
+        assert!(other.position_error.norm.rms > factor * m.position_error.norm.rms, "{set}: {} vs {}", other.position_error.norm.rms, m.position_error.norm.rms);
+    }
+}
+
+#[test]
+fn the_panda_id_6d_null_space_torque_accelerates_no_task_direction() {
+    // Two id_6d laws that differ only in the postural gains: the torques
+    // differ by d = N (τ₀ − τ₀'), and with the dynamically consistent N,
+    // J M⁻¹ d = 0 (the task's acceleration does not see it).
+    let Some((model, cfg)) = panda_preset("3.6") else { return };
+    let frame = model.frame_id(&cfg.frame).unwrap();
+    let mut soft_cfg = cfg.controller.clone();
+    soft_cfg.gains.kq = vec![5.0];
+    soft_cfg.gains.dq = vec![0.5];
+    let mut stiff = cfg.controller.build(&model, &cfg.q0).unwrap();
+    let mut soft = soft_cfg.build(&model, &cfg.q0).unwrap();
+    let exp = Experiment::new(model.clone(), cfg.clone()).unwrap();
+    let reference = exp.reference(0.3);
+    let mut s = TaskState::new(&model, frame);
+    let n = model.nv;
+    let mut seed = 7_u64;
+    let mut uniform = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for _ in 0..30 {
+        let q: Vec<f64> = cfg.q0.iter().map(|q| q + 0.4 * uniform()).collect();
+        let v: Vec<f64> = (0..n).map(|_| uniform()).collect();
+        s.update(&model, &q, &v).unwrap();
+        stiff.start(&model, &s).unwrap();
+        soft.start(&model, &s).unwrap();
+        let (mut ta, mut tb) = (vec![0.0; n], vec![0.0; n]);
+        stiff.compute(&model, &s, &reference, &mut ta).unwrap();
+        soft.compute(&model, &s, &reference, &mut tb).unwrap();
+        let mut y: Vec<f64> = ta.iter().zip(&tb).map(|(a, b)| a - b).collect();
+        let d_norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!(d_norm > 1e-2, "the postural term is there: |d| = {d_norm}");
+        s.M_chol.solve_in_place(&mut y);
+        let y_norm = y.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let jy = &s.J * nalgebra::DVector::from_column_slice(&y);
+        assert!(jy.norm() < 1e-9 * y_norm.max(1.0), "|J M⁻¹ d| = {} for |M⁻¹ d| = {y_norm}", jy.norm());
+    }
 }
 
 fn bin() -> Command {

@@ -248,7 +248,7 @@ impl ControllerConfig {
                 let kind = if self.kind == ControllerKind::Pd6d { OrientationErrorKind::AngleAxis } else { OrientationErrorKind::Quaternion };
                 Box::new(Pd6d::new(model, kind, kx, dx, Gains::v3(&g.ko), Gains::v3(&g.do_)))
             }
-            ControllerKind::Id6d => Box::new(Id6d::new(model, kx, dx, Gains::v3(&g.ko), Gains::v3(&g.do_), self.pseudo_inverse())),
+            ControllerKind::Id6d => Box::new(Id6d::new(model, kx, dx, Gains::v3(&g.ko), Gains::v3(&g.do_), self.pseudo_inverse(), postural)),
         })
     }
 }
