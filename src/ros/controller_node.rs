@@ -69,6 +69,7 @@
 
 #![allow(non_snake_case)]
 
+#[path = "mod.rs"]
 mod ros_common;
 
 use std::collections::BTreeMap;

@@ -73,6 +73,7 @@
 //! `/robot_description`. A bad parameter is refused with an error naming
 //! it and its default used.
 
+#[path = "mod.rs"]
 mod ros_common;
 
 use std::collections::BTreeMap;
