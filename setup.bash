@@ -21,6 +21,10 @@
 #                      meshes (urdf/ur5_meshes.urdf) or with primitives
 #                      (urdf/ur5.urdf). Set TSC_MESHES=false before sourcing
 #                      to keep the primitives.
+#   EXAMPLE_ROBOT_DATA the example-robot-data folder, when it is installed
+#                      (as scripts/test.sh sets it): the Panda presets'
+#                      `urdf: ${EXAMPLE_ROBOT_DATA}/...` resolve for the nodes,
+#                      panda.launch and the rostests
 # <target> is $CARGO_TARGET_DIR if set, else target/ in this repository.
 # shellcheck shell=bash
 
@@ -54,6 +58,7 @@ _tsc_prepend CMAKE_PREFIX_PATH "$_tsc_target/devel"
 
 if _tsc_robot_data="$("$_tsc_repo/scripts/install_robot_data.sh" --print 2> /dev/null)" && [ -n "$_tsc_robot_data" ]; then
   _tsc_prepend ROS_PACKAGE_PATH "$(dirname "$_tsc_robot_data")"
+  export EXAMPLE_ROBOT_DATA="${EXAMPLE_ROBOT_DATA:-$_tsc_robot_data}"
   export TSC_MESHES="${TSC_MESHES:-true}"
 else
   if [ "${TSC_MESHES:-false}" != false ]; then

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Build the ROS nodes (release, `ros` feature) and refresh the catkin-style
-# folder roslaunch and rostest take them from:
+# Build the ROS nodes and the examples (release, `ros` feature) and refresh
+# the catkin-style folder roslaunch and rostest take them from:
 #
 #   <target>/devel/.catkin                      empty marker: a catkin workspace
 #   <target>/devel/lib/task_space_control/NAME  -> ../../../release/NAME
+#                                                  (examples: ../release/examples/NAME)
 #
 # `source setup.bash` puts <target>/devel on CMAKE_PREFIX_PATH; roslaunch
 # looks in <ws>/lib/<pkg>/ of such workspaces before it searches the package
@@ -27,7 +28,7 @@ cd "$repo"
 
 # Cargo prints one JSON line per artifact on stdout; compiler messages still
 # go to the terminal. The executables built are exactly the binaries to link.
-json="$(cargo build --release --features ros --bins \
+json="$(cargo build --release --features ros --bins --examples \
   --message-format=json-render-diagnostics "$@")"
 
 executables="$(printf '%s\n' "$json" \

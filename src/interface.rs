@@ -547,8 +547,21 @@ impl ControlEndpoint {
 
     /// [`ControlSession::reconfigure`], and the stamp grid follows a new dt.
     pub fn reconfigure(&mut self, config: ExperimentConfig) -> Result<()> {
+        self.switch_to(config, None)
+    }
+
+    /// [`ControlSession::reconfigure_with`] (a law of the caller's own), and
+    /// the stamp grid follows a new dt.
+    pub fn reconfigure_with(&mut self, config: ExperimentConfig, controller: Box<dyn crate::control::Controller>) -> Result<()> {
+        self.switch_to(config, Some(controller))
+    }
+
+    fn switch_to(&mut self, config: ExperimentConfig, controller: Option<Box<dyn crate::control::Controller>>) -> Result<()> {
         let clock = if config.sim.dt != self.clock.dt() { Some(StepClock::new(config.sim.dt)?) } else { None };
-        self.session.reconfigure(config)?;
+        match controller {
+            Some(c) => self.session.reconfigure_with(config, c)?,
+            None => self.session.reconfigure(config)?,
+        }
         if let Some(c) = clock {
             self.clock = c;
         }

@@ -40,6 +40,10 @@
 //! * [`control`] — the lab's controllers behind one trait.
 //! * [`sim`] — the simulated arm.
 //! * [`experiment`] — exercise presets, the offline runner, logs and plots.
+//! * `ros` (feature `ros`) — the ROS 1 nodes as a library: `ros::sim_node`,
+//!   `ros::controller_node` (and `controller_node::run_with` for a law of
+//!   your own), their TCPROS lane. Without the feature the library has no
+//!   ROS dependency.
 #![allow(non_snake_case)]
 
 pub mod algorithms;
@@ -52,6 +56,8 @@ pub mod control;
 pub mod experiment;
 pub mod interface;
 pub mod orientation;
+#[cfg(feature = "ros")]
+pub mod ros;
 pub mod sim;
 pub mod tcpros_wire;
 pub mod trajectory;

@@ -133,8 +133,21 @@ impl Experiment {
     /// error). The simulator takes the new simulator settings only if they
     /// changed, so a force set live survives a gain change.
     pub fn reconfigure(&mut self, config: ExperimentConfig) -> Result<()> {
+        self.switch_to(config, None)
+    }
+
+    /// [`Experiment::reconfigure`] with a controller of the caller's own
+    /// ([`ControlSession::reconfigure_with`]).
+    pub fn reconfigure_with(&mut self, config: ExperimentConfig, controller: Box<dyn crate::control::Controller>) -> Result<()> {
+        self.switch_to(config, Some(controller))
+    }
+
+    fn switch_to(&mut self, config: ExperimentConfig, controller: Option<Box<dyn crate::control::Controller>>) -> Result<()> {
         let old = self.session.config.sim.clone();
-        self.session.reconfigure(config)?;
+        match controller {
+            Some(c) => self.session.reconfigure_with(config, c)?,
+            None => self.session.reconfigure(config)?,
+        }
         if self.session.config.sim != old {
             self.sim.set_config(&self.session.model, self.session.config.sim.clone())?;
         }

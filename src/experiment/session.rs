@@ -131,6 +131,18 @@ impl ControlSession {
     /// the same initial pose, so the task continues). The torque limiter
     /// takes the new `limits` and carries on from the torque last sent.
     pub fn reconfigure(&mut self, config: ExperimentConfig) -> Result<()> {
+        self.switch_to(config, None)
+    }
+
+    /// [`ControlSession::reconfigure`] with a controller of the caller's
+    /// own instead of the law `config.controller` names (a node running a
+    /// user's law rebuilds it from the new configuration and switches to
+    /// it here, bumpless, as to one of the lab's).
+    pub fn reconfigure_with(&mut self, config: ExperimentConfig, controller: Box<dyn Controller>) -> Result<()> {
+        self.switch_to(config, Some(controller))
+    }
+
+    fn switch_to(&mut self, config: ExperimentConfig, controller: Option<Box<dyn Controller>>) -> Result<()> {
         config.validate(self.model.nv)?;
         if config.frame != self.config.frame {
             return Err(crate::Error::Config(format!("the controlled frame cannot change while running (`{}`)", config.frame)));
@@ -144,7 +156,10 @@ impl ControlSession {
         } else {
             None
         };
-        let mut controller = config.controller.build(&self.model, &config.q0)?;
+        let mut controller = match controller {
+            Some(c) => c,
+            None => config.controller.build(&self.model, &config.q0)?,
+        };
         controller.start(&self.model, &self.task)?;
         self.controller.switch(controller);
         if let Some(l) = limiter {

@@ -1,4 +1,5 @@
-//! `controller_node` — the lab's task-space controller on ROS.
+//! `controller_node` — the lab's task-space controller on ROS, or a law of
+//! the caller's own ([`run_with`]).
 //!
 //! Runs a `ControlSession` (the offline runner's controller code) and talks
 //! the locosim interface:
@@ -66,30 +67,53 @@
 //! `~min_subscribers` N waits for N `/joint_states` subscribers first;
 //! `~stats_file` PATH writes JSON with the steps, the wall-clock time and
 //! steps/s at the end (for `scripts/bench_ros.sh`).
+//!
+//! Any arm: the robot is `~urdf_file`, else `/robot_description`, else the
+//! exercise's `urdf:`, else the built-in UR5, with the movable joints of
+//! `~lock_joints` (comma separated; default the exercise's, e.g. the
+//! Panda's fingers) fixed at zero; `~frame` is the controlled link. The
+//! joints are the model's: `/joint_states` must name them (the locked ones
+//! are not the model's and are ignored like any extra joint), `/command`
+//! names them in model order. The robot cannot change while the node runs:
+//! a new `~lock_joints` is refused by name.
+//!
+//! Your own law: [`run_with`] runs this node around a [`Controller`] of the
+//! caller's, built by a closure from the model and the configuration in
+//! force (the preset and the `~` settings: gains, q0, frame), again at each
+//! reconfiguration; everything else (topics, parameters, limits, watchdog,
+//! in-process simulation) is the same:
+//!
+//! ```no_run
+//! # use task_space_control::control::Controller;
+//! # fn my_law(_: &task_space_control::Model, _: &task_space_control::experiment::ExperimentConfig) -> Box<dyn Controller> { unimplemented!() }
+//! fn main() -> std::process::ExitCode {
+//!     task_space_control::ros::controller_node::run_with(|model, config| Ok(my_law(model, config)))
+//! }
+//! ```
+//!
+//! `examples/ros_cartesian_impedance.rs` is a complete one.
 
 #![allow(non_snake_case)]
-
-#[path = "mod.rs"]
-mod ros_common;
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
-use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
-use ros_common::*;
-use task_space_control::tcpros_wire::{check_joint_state, check_pose_stamped};
+use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::*;
+use crate::tcpros_wire::{check_joint_state, check_pose_stamped};
 use rosrust_msg::geometry_msgs::{PoseStamped, Vector3Stamped};
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
-use task_space_control::experiment::{ControlSession, Experiment, ExperimentConfig};
-use task_space_control::interface::{ee_markers, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
-use task_space_control::orientation::orientation_error;
-use task_space_control::sim::StepOutcome;
-use task_space_control::Model;
+use crate::control::Controller;
+use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
+use crate::interface::{ee_markers, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
+use crate::orientation::orientation_error;
+use crate::sim::StepOutcome;
+use crate::Model;
 
 const NODE: &str = "controller_node";
 const DEFAULT_EXERCISE: &str = "2.1";
@@ -322,6 +346,8 @@ impl Outputs {
 /// Reads the parameters again and switches configuration if they changed.
 struct Reconfigurer {
     live: LiveConfig,
+    /// The model's locked joints (fixed while the node runs).
+    locked: Vec<String>,
     reported: Vec<String>,
     every: Every,
     params: Params,
@@ -330,7 +356,7 @@ struct Reconfigurer {
 impl Reconfigurer {
     /// The first configuration from the parameters. Falls back to the plain
     /// preset if the settings give one that does not build.
-    fn start(model: &Model, period: f64, out: &mut Outputs) -> Result<(Self, ExperimentConfig), String> {
+    fn start(model: &Model, locked: &[String], period: f64, out: &mut Outputs) -> Result<(Self, ExperimentConfig), String> {
         let params = private_params()?;
         let mut live = LiveConfig::new(DEFAULT_EXERCISE, model.nv).map_err(|e| e.to_string())?;
         let mut reported = Vec::new();
@@ -347,7 +373,9 @@ impl Reconfigurer {
             out.health.param_refused(&msg);
             config = ExperimentConfig::preset(live.exercise()).map_err(|e| e.to_string())?;
         }
-        Ok((Self { live, reported, every: Every::hz(1.0 / period.max(1e-3)), params }, config))
+        // What the model was built with (`robot_of`), whatever the preset says.
+        config.lock_joints = locked.to_vec();
+        Ok((Self { live, locked: locked.to_vec(), reported, every: Every::hz(1.0 / period.max(1e-3)), params }, config))
     }
 
     /// At most every poll period: the new configuration, if the parameters
@@ -369,7 +397,14 @@ impl Reconfigurer {
             rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
             out.param_refused(t, session, r);
         }
-        let update = self.live.update(&settings)?;
+        let mut update = self.live.update(&settings)?;
+        if update.config.lock_joints != self.locked {
+            update.refused.push(format!(
+                "`lock_joints` = {:?} refused: the robot's joints cannot change while the node runs (it runs with {:?}); restart it to change them",
+                update.config.lock_joints, self.locked
+            ));
+            update.config.lock_joints = self.locked.clone();
+        }
         for r in &update.refused {
             rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
             out.param_refused(t, session, r);
@@ -388,7 +423,7 @@ impl Reconfigurer {
 }
 
 /// Logs and reports the outcome of a switch.
-fn report_switch(result: Result<(), task_space_control::Error>, out: &mut Outputs, t: f64, session: &ControlSession) {
+fn report_switch(result: Result<(), crate::Error>, out: &mut Outputs, t: f64, session: &ControlSession) {
     match result {
         Ok(()) => {
             rosrust::ros_info!("{}: t = {:.3} s: now running {} ({})", NODE, t, session.controller_name(), session.config.exercise);
@@ -447,10 +482,10 @@ fn input_bounds(params: &Params, out: &mut Outputs) -> (StateBounds, f64) {
 }
 
 /// Answers `/joint_states` with `/command`.
-fn standalone(model: Model) -> Result<(), String> {
+fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), String> {
     let params = private_params()?;
     let mut out = Outputs::new(&params)?;
-    let (mut reconf, config) = Reconfigurer::start(&model, 0.1, &mut out)?;
+    let (mut reconf, config) = Reconfigurer::start(&model, locked, 0.1, &mut out)?;
     let period = option_f64(&reconf.params, "poll_period", 0.1, NODE);
     reconf.every = Every::hz(1.0 / period.max(1e-3));
     let (bounds, _) = input_bounds(&reconf.params, &mut out);
@@ -460,7 +495,7 @@ fn standalone(model: Model) -> Result<(), String> {
         out.health.param_refused(r);
     }
     let mut watch = StaleWatch::new(timeout).map_err(|e| e.to_string())?;
-    let session = ControlSession::new(model, config).map_err(|e| e.to_string())?;
+    let session = law.session(model, config).map_err(|e| e.to_string())?;
     let mut ep = ControlEndpoint::new(session).map_err(|e| e.to_string())?;
     ep.set_bounds(bounds);
     let names = ep.session.model.joint_names().to_vec();
@@ -512,7 +547,11 @@ fn standalone(model: Model) -> Result<(), String> {
             handle_target(&msg, &mut ep.session, t, d, &mut out.health);
         }
         if let Some(config) = reconf.poll(&mut out, ep.time(), &ep.session) {
-            let r = ep.reconfigure(config);
+            let r = match law.build(&ep.session.model, &config) {
+                Ok(None) => ep.reconfigure(config),
+                Ok(Some(c)) => ep.reconfigure_with(config, c),
+                Err(e) => Err(e),
+            };
             report_switch(r, &mut out, ep.time(), &ep.session);
         }
         out.health_if_changed(ep.time(), &ep.session);
@@ -521,10 +560,10 @@ fn standalone(model: Model) -> Result<(), String> {
 }
 
 /// Simulates the arm in-process and controls it.
-fn in_process(model: Model) -> Result<(), String> {
+fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), String> {
     let params = private_params()?;
     let mut out = Outputs::new(&params)?;
-    let (mut reconf, config) = Reconfigurer::start(&model, 0.1, &mut out)?;
+    let (mut reconf, config) = Reconfigurer::start(&model, locked, 0.1, &mut out)?;
     let params = reconf.params.clone();
     let period = option_f64(&params, "poll_period", 0.1, NODE);
     reconf.every = Every::hz(1.0 / period.max(1e-3));
@@ -539,7 +578,7 @@ fn in_process(model: Model) -> Result<(), String> {
     let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", 0.0, NODE).max(0.0) };
     let steps = option_count(&params, "steps", NODE);
     let (bounds, max_wrench) = input_bounds(&params, &mut out);
-    let mut exp = Experiment::new(model, config).map_err(|e| e.to_string())?;
+    let mut exp = law.experiment(model, config).map_err(|e| e.to_string())?;
     let clock = StepClock::new(exp.sim.config.dt).map_err(|e| e.to_string())?;
     let names = exp.model().joint_names().to_vec();
     let (mut prev_q, mut prev_v) = (exp.state.q.clone(), exp.state.v.clone());
@@ -598,7 +637,11 @@ fn in_process(model: Model) -> Result<(), String> {
             }
         }
         if let Some(config) = reconf.poll(&mut out, t, &exp.session) {
-            let r = exp.reconfigure(config);
+            let r = match law.build(&exp.session.model, &config) {
+                Ok(None) => exp.reconfigure(config),
+                Ok(Some(c)) => exp.reconfigure_with(config, c),
+                Err(e) => Err(e),
+            };
             report_switch(r, &mut out, t, &exp.session);
         }
         out.health_if_changed(t, &exp.session);
@@ -653,18 +696,93 @@ fn in_process(model: Model) -> Result<(), String> {
     Ok(())
 }
 
-fn run() -> Result<(), String> {
-    let params = private_params()?;
-    let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
-    let model = load_model(urdf_file.as_deref(), NODE)?;
-    let simulate = option_bool(&params, "simulate", false, NODE) || option_str(&params, "sim", "standalone") == "in_process";
-    if simulate {
-        in_process(model)
-    } else {
-        standalone(model)
+/// A law of the caller's own for [`run_with`]: built from the model and
+/// the configuration in force (checked against the model first,
+/// [`ExperimentConfig::check_model`]), at the start and at each
+/// reconfiguration; an error refuses that configuration by name (at the
+/// start: the node exits with it).
+pub type LawFactory = Box<dyn FnMut(&Model, &ExperimentConfig) -> crate::Result<Box<dyn Controller>>>;
+
+/// What the node runs: the lab's law `config.controller` names (None), or
+/// the caller's.
+struct Law(Option<LawFactory>);
+
+impl Law {
+    /// The caller's controller for `config` (None: the lab's law).
+    fn build(&mut self, model: &Model, config: &ExperimentConfig) -> crate::Result<Option<Box<dyn Controller>>> {
+        let Some(factory) = &mut self.0 else { return Ok(None) };
+        config.check_model(model)?;
+        factory(model, config).map(Some)
+    }
+
+    fn session(&mut self, model: Model, config: ExperimentConfig) -> crate::Result<ControlSession> {
+        match self.build(&model, &config)? {
+            None => ControlSession::new(model, config),
+            Some(c) => ControlSession::with_controller(model, config, c),
+        }
+    }
+
+    fn experiment(&mut self, model: Model, config: ExperimentConfig) -> crate::Result<Experiment> {
+        match self.build(&model, &config)? {
+            None => Experiment::new(model, config),
+            Some(c) => Experiment::with_controller(model, config, c),
+        }
     }
 }
 
-fn main() -> ExitCode {
-    node_main(NODE, run)
+/// The robot the parameters name before the model exists: the exercise's
+/// `urdf:` and the joints to lock (`~lock_joints` if given, else the
+/// exercise's; an exercise that does not load counts as the default one,
+/// as for the configuration).
+fn robot_of(params: &Params) -> (Option<String>, Vec<String>) {
+    let exercise = option_str(params, "exercise", DEFAULT_EXERCISE);
+    let mut cfg = match ExperimentConfig::preset(&exercise).or_else(|_| ExperimentConfig::preset(DEFAULT_EXERCISE)) {
+        Ok(c) => c,
+        Err(_) => return (None, Vec::new()),
+    };
+    if let Some(Ok(text)) = params.get("lock_joints") {
+        if !text.trim().is_empty() {
+            if let Err(e) = cfg.set_value("lock_joints", text) {
+                rosrust::ros_err!("{}: ~lock_joints: {}", NODE, e);
+            }
+        }
+    }
+    (cfg.urdf, cfg.lock_joints)
+}
+
+fn run(mut law: Law) -> Result<(), String> {
+    let params = private_params()?;
+    let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
+    let (preset_urdf, locked) = robot_of(&params);
+    let model = load_model(urdf_file.as_deref(), preset_urdf.as_deref(), &locked, NODE)?;
+    if law.0.is_some() && matches!(params.get("controller"), Some(Ok(c)) if !c.trim().is_empty()) {
+        rosrust::ros_warn!("{}: ~controller is ignored: this node runs its own law", NODE);
+    }
+    let simulate = option_bool(&params, "simulate", false, NODE) || option_str(&params, "sim", "standalone") == "in_process";
+    if simulate {
+        in_process(model, &locked, &mut law)
+    } else {
+        standalone(model, &locked, &mut law)
+    }
+}
+
+/// Runs the node with the lab's controllers: initialises rosrust as
+/// `controller_node`, serves until shutdown (or `~steps`), and exits
+/// non-zero on a fatal error (logged). The binary `controller_node` is
+/// this call.
+pub fn main() -> ExitCode {
+    node_main(NODE, || run(Law(None)))
+}
+
+/// Runs the node (as `controller_node`, the same topics and parameters)
+/// around a law of the caller's own: `law(model, config)` builds it from
+/// the robot and the configuration in force, at the start and at each
+/// reconfiguration (`rosparam set` of a gain, `~exercise`, ...); see
+/// [`LawFactory`]. The torques still go through the limiter, and the node
+/// reports the law's [`Controller::name`] in `~status`.
+pub fn run_with<F>(law: F) -> ExitCode
+where
+    F: FnMut(&Model, &ExperimentConfig) -> crate::Result<Box<dyn Controller>> + 'static,
+{
+    node_main(NODE, move || run(Law(Some(Box::new(law)))))
 }

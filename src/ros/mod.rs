@@ -1,10 +1,25 @@
-//! What `sim_node` and `controller_node` share: message conversion, private
-//! parameters as text settings, the display clock, the force arrow. Only
-//! ROS plumbing lives here; the logic is in the library
-//! (`task_space_control::interface`, `::sim`, `::experiment`).
+//! The ROS 1 nodes as a library (feature `ros`, on rosrust): the
+//! simulator node ([`sim_node`]), the controller node ([`controller_node`],
+//! which also runs a law of the caller's own, [`controller_node::run_with`]),
+//! the nodes' own TCPROS lane ([`tcpros`]), and what they share (below):
+//! message conversion, private parameters as text settings, the robot
+//! from `/robot_description`, the display clock, the force arrow. Only ROS
+//! plumbing lives here; the logic is in the rest of the library
+//! ([`crate::interface`], [`crate::sim`], [`crate::experiment`]), which
+//! builds without this feature.
+//!
+//! The binaries `sim_node` and `controller_node` are one call each:
+//!
+//! ```no_run
+//! fn main() -> std::process::ExitCode {
+//!     task_space_control::ros::controller_node::main()
+//! }
+//! ```
 
 #![allow(dead_code)]
 
+pub mod controller_node;
+pub mod sim_node;
 pub mod tcpros;
 
 use std::collections::BTreeMap;
@@ -17,8 +32,8 @@ use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg,
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::{ColorRGBA, Header};
 use rosrust_msg::visualization_msgs::{Marker, MarkerArray};
-use task_space_control::interface::{check_wrench, force_arrow, MarkerShape, MarkerSpec, Refusals, MARKER_FRAME};
-use task_space_control::Model;
+use crate::interface::{check_wrench, force_arrow, MarkerShape, MarkerSpec, Refusals, MARKER_FRAME};
+use crate::Model;
 
 /// A message published exactly as given. rosrust replaces a header stamp of
 /// zero by "now" (and a zero seq by a counter) when it sends a message with
@@ -166,18 +181,31 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
 }
 
 /// The robot: `~urdf_file` if given, else the `/robot_description`
-/// parameter, else (with a warning) the UR5 built into the binary.
-pub fn load_model(urdf_file: Option<&str>, node: &str) -> Result<Model, String> {
+/// parameter, else the exercise preset's `urdf:` (`preset_urdf`), else
+/// (with a warning) the UR5 built into the library; with the movable joints
+/// named in `locked` made fixed at zero ([`Model::from_urdf_locked`], the
+/// runner's `lock_joints`). The error names the source and what was wrong.
+pub fn load_model(urdf_file: Option<&str>, preset_urdf: Option<&str>, locked: &[String], node: &str) -> Result<Model, String> {
+    let build = |text: &str, source: &str| -> Result<Model, String> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| format!("{source}: {}", crate::Error::UrdfParse(e.to_string())))?;
+        Model::from_urdf_locked(&robot, locked).map_err(|e| format!("{source}: {e}"))
+    };
+    let file = |path: &str, source: &str| -> Result<Model, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{source} `{path}`: cannot read it: {e}"))?;
+        build(&text, &format!("{source} `{path}`"))
+    };
     if let Some(path) = urdf_file.filter(|p| !p.is_empty()) {
-        return Model::from_urdf_file(path).map_err(|e| format!("~urdf_file `{path}`: {e}"));
+        return file(path, "~urdf_file");
     }
-    match rosrust::param("/robot_description").map(|p| p.get::<String>()) {
-        Some(Ok(text)) => Model::from_urdf_str(&text).map_err(|e| format!("/robot_description: {e}")),
-        _ => {
-            rosrust::ros_warn!("{}: no /robot_description parameter; using the built-in UR5", node);
-            task_space_control::cli::load_model(None).map_err(|e| e.to_string())
-        }
+    if let Some(Ok(text)) = rosrust::param("/robot_description").map(|p| p.get::<String>()) {
+        return build(&text, "/robot_description");
     }
+    if let Some(path) = preset_urdf.filter(|p| !p.is_empty()) {
+        rosrust::ros_info!("{}: no /robot_description parameter; the robot of the exercise, {}", node, path);
+        return file(path, "the exercise's `urdf`");
+    }
+    rosrust::ros_warn!("{}: no /robot_description parameter; using the built-in UR5", node);
+    build(crate::cli::UR5_URDF, "the built-in UR5")
 }
 
 /// `x` seconds as a Duration, saturating: negative or NaN is zero, more
@@ -239,7 +267,7 @@ pub const DEFAULT_MAX_WRENCH: f64 = 500.0;
 impl WrenchInput {
     /// Subscribes to `/wrench`; forces above `max_wrench` N are refused.
     pub fn new(node: &'static str, max_wrench: f64) -> Result<Self, String> {
-        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", task_space_control::tcpros_wire::check_wrench_stamped)?, node, max_wrench })
+        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", crate::tcpros_wire::check_wrench_stamped)?, node, max_wrench })
     }
 
     /// The force that arrived since the last call, if any (the latest
@@ -361,7 +389,7 @@ pub fn option_str(params: &BTreeMap<String, Result<String, String>>, name: &str,
 pub fn option_bool(params: &BTreeMap<String, Result<String, String>>, name: &str, default: bool, node: &str) -> bool {
     match params.get(name) {
         None => default,
-        Some(Ok(s)) => task_space_control::sim::parse_bool(name, s).unwrap_or_else(|e| {
+        Some(Ok(s)) => crate::sim::parse_bool(name, s).unwrap_or_else(|e| {
             rosrust::ros_err!("{}: ~{}: {}; using {}", node, name, e, default);
             default
         }),
@@ -405,7 +433,7 @@ pub fn write_stats(path: &str, value: &serde_json::Value, node: &str) {
 
 /// A node's `main`: initialise rosrust as `node`, run, log a fatal error,
 /// unregister from the master (`rosrust::shutdown`) and exit accordingly.
-pub fn node_main(node: &str, run: fn() -> Result<(), String>) -> std::process::ExitCode {
+pub fn node_main(node: &str, run: impl FnOnce() -> Result<(), String>) -> std::process::ExitCode {
     if let Err(e) = rosrust::try_init(node) {
         eprintln!("{node}: cannot start the ROS node: {e}");
         return std::process::ExitCode::FAILURE;

@@ -1,5 +1,5 @@
-//! `sim_node` — the simulated UR5, as locosim's Gazebo side with
-//! ros_impedance_controller.
+//! `sim_node` — the simulated arm (the UR5, the Panda, any serial arm of a
+//! URDF), as locosim's Gazebo side with ros_impedance_controller.
 //!
 //! Simulates the arm with the library's `Simulator` (the offline runner's
 //! step code) and talks the locosim interface:
@@ -69,26 +69,27 @@
 //! given): `~q0` (default the lab's 0,-1,1,0.5,0,0.5), `~dt`,
 //! `~ext_force` [3], `~ext_force_start`, `~torque_limits`, `~frame`,
 //! `~kp`, `~kd` (impedance gains: one value or one per joint; zero by
-//! default, i.e. pure torque). The robot: `~urdf_file`, else
-//! `/robot_description`. A bad parameter is refused with an error naming
-//! it and its default used.
-
-#[path = "mod.rs"]
-mod ros_common;
+//! default, i.e. pure torque), `~lock_joints` (movable joints of the URDF
+//! held fixed at zero, comma separated: the Panda's fingers; default the
+//! preset's). The robot: `~urdf_file`, else `/robot_description`, else the
+//! preset's `urdf:`, else the built-in UR5; `~frame` the link the force
+//! acts on. `/joint_states` names the model's joints, in order: the locked
+//! ones are not joints of the model and are not published. A bad parameter
+//! is refused with an error naming it and its default used.
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
-use ros_common::*;
-use task_space_control::tcpros_wire::check_joint_state;
+use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::*;
+use crate::tcpros_wire::check_joint_state;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
-use task_space_control::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock};
-use task_space_control::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
-use task_space_control::Model;
+use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock};
+use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
+use crate::Model;
 
 const NODE: &str = "sim_node";
 
@@ -570,7 +571,7 @@ fn run() -> Result<(), String> {
         params_refused.push(msg);
     }
     let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
-    let model = load_model(urdf_file.as_deref(), NODE)?;
+    let model = load_model(urdf_file.as_deref(), setup.urdf.as_deref(), &setup.lock_joints, NODE)?;
     for e in setup.fit(&model) {
         rosrust::ros_err!("{}: {}", NODE, e);
     }
@@ -675,6 +676,9 @@ fn non_finite_states(s: &Sim) -> usize {
     s.state.q.iter().chain(s.state.v.iter()).filter(|x| !x.is_finite()).count()
 }
 
-fn main() -> ExitCode {
+/// Runs the node: initialises rosrust as `sim_node`, simulates until the
+/// run ends or the node is shut down, and exits non-zero on a fatal error
+/// (logged). The binary `sim_node` is this call.
+pub fn main() -> ExitCode {
     node_main(NODE, run)
 }

@@ -48,7 +48,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use rosrust::Message;
-use task_space_control::tcpros_wire::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer, WireError};
+use crate::tcpros_wire::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer, WireError};
 
 /// What a message's bytes must pass before they are decoded.
 pub type Check = fn(&[u8]) -> Result<(), WireError>;

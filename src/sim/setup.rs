@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
 
 /// The settings [`SimSetup::set_value`] knows.
-pub const SIM_SETTINGS: &[&str] = &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd"];
+pub const SIM_SETTINGS: &[&str] = &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd", "lock_joints"];
 
 /// The simulated arm's start and the gains of its joint impedance.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,23 +30,28 @@ pub struct SimSetup {
     pub kp: Vec<f64>,
     /// Joint damping Kd of the impedance (empty: zero; one value: every joint).
     pub kd: Vec<f64>,
+    /// The preset's robot (`urdf:`, resolved), if it names one.
+    pub urdf: Option<String>,
+    /// Movable joints of the URDF made fixed at zero before the model is
+    /// built (the preset's `lock_joints`, or the setting's).
+    pub lock_joints: Vec<String>,
 }
 
 impl Default for SimSetup {
     /// The lab's q0 (0, −1, 1, 0.5, 0, 0.5), `ee_link`, dt = 1 ms, no
     /// force, zero impedance gains (pure torque commands).
     fn default() -> Self {
-        Self { exercise: None, q0: LAB_Q0.to_vec(), frame: "ee_link".into(), sim: SimConfig::default(), kp: Vec::new(), kd: Vec::new() }
+        Self { exercise: None, q0: LAB_Q0.to_vec(), frame: "ee_link".into(), sim: SimConfig::default(), kp: Vec::new(), kd: Vec::new(), urdf: None, lock_joints: Vec::new() }
     }
 }
 
 impl SimSetup {
-    /// The defaults of an exercise preset (its q0, frame, dt, force and
-    /// torque limits), or [`SimSetup::default`] without one.
+    /// The defaults of an exercise preset (its q0, frame, dt, force, torque
+    /// limits, robot and locked joints), or [`SimSetup::default`] without one.
     pub fn new(exercise: Option<&str>) -> Result<Self> {
         let Some(name) = exercise else { return Ok(Self::default()) };
         let cfg = ExperimentConfig::preset(name)?;
-        Ok(Self { exercise: Some(name.to_string()), q0: cfg.q0, frame: cfg.frame, sim: cfg.sim, ..Self::default() })
+        Ok(Self { exercise: Some(name.to_string()), q0: cfg.q0, frame: cfg.frame, sim: cfg.sim, urdf: cfg.urdf, lock_joints: cfg.lock_joints, ..Self::default() })
     }
 
     /// From settings: `exercise` first (an empty value means none), then
@@ -115,6 +120,7 @@ impl SimSetup {
             }
             "kp" => self.kp = gains()?,
             "kd" => self.kd = gains()?,
+            "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
             _ => return Err(Error::Config(format!("unknown setting `{name}` (known: {})", SIM_SETTINGS.join(" ")))),
         }
         Ok(())
@@ -258,6 +264,23 @@ mod tests {
         assert_eq!(s.fit(&model).len(), 3);
         assert_eq!((s.q0, s.kp, s.frame.as_str()), (LAB_Q0.to_vec(), vec![], "ee_link"));
         assert!(SimSetup::default().fit(&model).is_empty());
+    }
+
+    #[test]
+    fn the_robot_and_its_locked_joints_come_from_the_preset_or_the_setting() {
+        let dir = std::env::temp_dir().join(format!("tsc_setup_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let yaml = dir.join("arm.yaml");
+        std::fs::write(&yaml, "exercise: arm\nurdf: arm.urdf\nframe: tool\nlock_joints: [finger1, finger2]\nq0: [0.5, 0.25]\n").unwrap();
+        let (s, refused) = SimSetup::from_settings([("exercise", yaml.to_str().unwrap())]);
+        assert!(refused.is_empty(), "{refused:?}");
+        assert_eq!(s.urdf.as_deref(), Some(dir.join("arm.urdf").to_str().unwrap()));
+        assert_eq!((s.lock_joints.clone(), s.frame.as_str(), s.q0.clone()), (vec!["finger1".to_string(), "finger2".to_string()], "tool", vec![0.5, 0.25]));
+        let (s, refused) = SimSetup::from_settings([("exercise", yaml.to_str().unwrap()), ("lock_joints", " finger2 ,")]);
+        assert!(refused.is_empty(), "{refused:?}");
+        assert_eq!(s.lock_joints, vec!["finger2".to_string()]);
+        assert!(SimSetup::default().lock_joints.is_empty() && SimSetup::default().urdf.is_none());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -14,7 +14,11 @@ a 6D task: five markers in frame world, and /orientation_error), ~sets
 (the offline run's --set NAME=VALUE, space separated, e.g.
 `torque_limits=urdf` when the nodes run with the limits on), ~saturated
 (false: with true, the run must have saturated some torque, so that the
-limits were exercised: some |tau| equals a URDF effort).
+limits were exercised: some |tau| equals a URDF effort of the UR5),
+~joint_names (the model's joints in order, space separated; default the
+UR5's: the Panda's for lockstep_panda.test), ~example (empty: the
+offline run is the runner's; else the offline example of that name, run
+with `~exercise --csv FILE`: the user's law of user_law.test).
 """
 import math
 import time
@@ -26,7 +30,7 @@ from geometry_msgs.msg import Vector3Stamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
-from tsc_rostest import EFFORT_LIMITS, JOINT_NAMES, Collector, offline_run, stamp_step
+from tsc_rostest import EFFORT_LIMITS, JOINT_NAMES, Collector, offline_example, offline_run, stamp_step
 
 
 class LockstepTest(unittest.TestCase):
@@ -38,6 +42,8 @@ class LockstepTest(unittest.TestCase):
         check_markers = bool(rospy.get_param("~check_markers", False))
         sets = str(rospy.get_param("~sets", "")).split()
         saturated = bool(rospy.get_param("~saturated", False))
+        names = str(rospy.get_param("~joint_names", " ".join(JOINT_NAMES))).split()
+        example = str(rospy.get_param("~example", ""))
         states = Collector("/joint_states", JointState)
         markers = Collector("/ee_ref", MarkerArray) if check_markers else None
         eo = Collector("/orientation_error", Vector3Stamped) if check_markers else None
@@ -54,7 +60,7 @@ class LockstepTest(unittest.TestCase):
         for m in msgs:
             k = stamp_step(m.header.stamp)
             self.assertIsNotNone(k, "stamp %d ns is not on the 1 ms grid" % m.header.stamp.to_nsec())
-            self.assertEqual(list(m.name), JOINT_NAMES)
+            self.assertEqual(list(m.name), names)
             self.assertEqual(m.header.frame_id, "")
             by_step[k] = m  # a resent state is the same state
         missing = [k for k in range(steps + 1) if k not in by_step]
@@ -65,14 +71,19 @@ class LockstepTest(unittest.TestCase):
         rospy.loginfo("lockstep_check: %d steps in %.3f s of wall clock: %.0f steps/s", steps, wall, steps / max(wall, 1e-9))
 
         duration = steps * 1e-3
-        log = offline_run(exercise, ["duration=%r" % duration] + sets)
-        self.assertEqual(len(log["t"]), steps)
+        if example:
+            log = offline_example(example, [exercise])
+            self.assertGreaterEqual(len(log["t"]), steps)
+        else:
+            log = offline_run(exercise, ["duration=%r" % duration] + sets)
+            self.assertEqual(len(log["t"]), steps)
+        self.assertNotIn("q%d" % (len(names) + 1), log, "the offline model has more joints than %s" % names)
         worst = 0.0
         exact = True
         for k in range(steps):
             m = by_step[k]
             nxt = by_step[k + 1]
-            for i in range(6):
+            for i in range(len(names)):
                 for ros_value, off_value in (
                     (m.position[i], log["q%d" % (i + 1)][k]),
                     (m.velocity[i], log["qd%d" % (i + 1)][k]),
@@ -84,10 +95,10 @@ class LockstepTest(unittest.TestCase):
                     if not d <= tol:
                         self.fail("step %d joint %d: ROS %r, offline %r (difference %g > %g)"
                                   % (k, i + 1, ros_value, off_value, d, tol))
-        at_limit = sum(1 for k in range(1, steps + 1) for i in range(6)
-                       if abs(by_step[k].effort[i]) == EFFORT_LIMITS[i])
-        rospy.loginfo("lockstep_check: %s %s: %d steps, worst difference %g, bit-identical: %s; %d torques at a URDF effort",
-                      exercise, " ".join(sets), steps, worst, exact, at_limit)
+        at_limit = sum(1 for k in range(1, steps + 1) for e, lim in zip(by_step[k].effort, EFFORT_LIMITS)
+                       if abs(e) == lim)
+        rospy.loginfo("lockstep_check: %s %s%s: %d joints, %d steps, worst difference %g, bit-identical: %s; %d torques at a URDF effort",
+                      exercise, " ".join(sets), " (example %s)" % example if example else "", len(names), steps, worst, exact, at_limit)
         if saturated:
             self.assertGreater(at_limit, 0, "no torque reached a limit: the limits were not exercised")
         self.assertTrue(math.isfinite(worst))

@@ -6,7 +6,8 @@
   value or a torque beyond the UR5's URDF efforts.
 * binary(), cli(): a binary (node or CLI) of the build under test.
 * stop(): ends processes a test started (SIGINT, then SIGKILL).
-* offline_run(): the offline runner's log of an exercise, as columns.
+* offline_run(): the offline runner's log of an exercise, as columns;
+  offline_example(): the same of an example run with --csv.
 * fk(): the controlled frame's position at q, from `task_space_control
   dynamics` (the library's forward kinematics).
 * stamp_step(): the simulation step a stamp stands for (stamps are
@@ -164,25 +165,44 @@ def cli():
 
 
 def offline_run(exercise, sets=()):
-    """Runs `task_space_control run EXERCISE --set ...`; returns the log
-    as {column: [float, ...]}. The log holds shortest round-trip decimals,
-    so the floats are the runner's values bit for bit."""
+    """Runs `task_space_control run EXERCISE --set ...` (EXERCISE a preset
+    name or a YAML file); returns the log as {column: [float, ...]}. The log
+    holds shortest round-trip decimals, so the floats are the runner's
+    values bit for bit."""
     out = tempfile.mkdtemp(prefix="tsc_offline_")
     try:
         cmd = [cli(), "run", exercise, "--out", out, "--quiet"]
         for s in sets:
             cmd += ["--set", s]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, timeout=120)
-        with open(os.path.join(out, exercise, "log.csv")) as f:
-            rows = list(csv.reader(f))
-        header = rows[0]
-        cols = {h: [] for h in header}
-        for r in rows[1:]:
-            for h, v in zip(header, r):
-                cols[h].append(float(v))
-        return cols
+        return read_log(os.path.join(out, os.listdir(out)[0], "log.csv"))
     finally:
         shutil.rmtree(out, ignore_errors=True)
+
+
+def offline_example(example, args=()):
+    """Runs the offline example EXAMPLE (a binary of the build under test,
+    linked by scripts/build_ros.sh) with ARGS and `--csv FILE`; returns the
+    log it wrote, as offline_run() does."""
+    out = tempfile.mkdtemp(prefix="tsc_example_")
+    try:
+        path = os.path.join(out, "log.csv")
+        subprocess.run([binary(example)] + list(args) + ["--csv", path], check=True, stdout=subprocess.DEVNULL, timeout=120)
+        return read_log(path)
+    finally:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+def read_log(path):
+    """A log.csv as {column: [float, ...]}."""
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    cols = {h: [] for h in header}
+    for r in rows[1:]:
+        for h, v in zip(header, r):
+            cols[h].append(float(v))
+    return cols
 
 
 def fk(q):
