@@ -21,6 +21,8 @@ core=(
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs
   python3-visualization-msgs
   ros-robot-state-publisher
+  # panda.launch: the locked fingers added for the display (panda_launch.test)
+  joint-state-publisher
   # `rostopic hz /tf` and tf message introspection
   ros-tf2-msgs python3-tf2-msgs
 )
