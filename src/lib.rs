@@ -42,6 +42,10 @@
 //! * [`experiment`] — exercise presets, the offline runner, logs and plots.
 //! * [`interface`] — what the ROS nodes do that needs no ROS: input checks,
 //!   the joint map, the live configuration, the watchdog, cycle statistics.
+//! * `ros` (feature `ros`) — the ROS 1 nodes as a library: `ros::sim_node`,
+//!   `ros::controller_node` (and `controller_node::run_with` for a law of
+//!   your own), their TCPROS lane. Without the feature the library has no
+//!   ROS dependency.
 //!
 //! ## Dynamics
 //!
@@ -141,6 +145,8 @@ pub mod control;
 pub mod experiment;
 pub mod interface;
 pub mod orientation;
+#[cfg(feature = "ros")]
+pub mod ros;
 pub mod sim;
 pub mod tcpros_wire;
 pub mod trajectory;

@@ -1,0 +1,684 @@
+//! `sim_node` — the simulated arm (the UR5, the Panda, any serial arm of a
+//! URDF), as locosim's Gazebo side with ros_impedance_controller.
+//!
+//! Simulates the arm with the library's `Simulator` (the offline runner's
+//! step code) and talks the locosim interface:
+//!
+//! * publishes `/joint_states` (sensor_msgs/JointState) every step: the
+//!   model's joint names in order, q, q̇, effort = the torque applied in the
+//!   step that led to this state (zeros at the start); header.stamp = the
+//!   simulated time (step k · dt in whole nanoseconds, see
+//!   `interface::StepClock`), frame_id "";
+//! * publishes `/clock` (rosgraph_msgs/Clock) with the same time, so nodes
+//!   with `use_sim_time` follow the simulation;
+//! * takes `/command` (sensor_msgs/JointState, matched by name: position =
+//!   q_des, velocity = q̇_des, effort = τ_ffwd, empty fields are zeros) and
+//!   applies τ = τ_ffwd + Kp(q_des − q) + Kd(q̇_des − q̇);
+//! * takes `/wrench` (geometry_msgs/WrenchStamped, force part, frame "" or
+//!   `world`): from its arrival that force acts on the end effector,
+//!   replacing the force of the parameters;
+//! * draws the external force on `/arrow` (visualization_msgs/MarkerArray,
+//!   frame `world`) at `~display_rate`, and clears it when the force ends.
+//!
+//! Modes (`~mode`):
+//!
+//! * `lockstep` (default): publish state k, wait for the `/command` whose
+//!   header.stamp equals state k's, then step. A run is deterministic and
+//!   equals the offline runner's step for step. Starts when `/joint_states`
+//!   has `~min_subscribers` subscribers and `/command` a publisher; a state
+//!   not answered within `~resend_timeout` s is sent again (the controller
+//!   answers a repeat without ticking again). `~real_time_factor` > 0 keeps
+//!   the simulation from running faster than that multiple of the wall
+//!   clock (0: as fast as the loop goes).
+//! * `realtime`: a fixed wall-clock loop at 1/dt (1 kHz), the last command
+//!   held. Watchdog: when no command arrived for `~watchdog_timeout` s (0.1)
+//!   — and before the first one — the arm is held with τ = g(q) − d·q̇
+//!   (`~watchdog_damping` d, 10 N·m·s/rad): gravity compensation and joint
+//!   damping, so it comes to rest where it is instead of falling or
+//!   following a stale torque.
+//!
+//! Transport: `/joint_states` goes out through a `tcpros::DirectPublisher`
+//! and `/command` comes in through a `tcpros::DirectSubscriber`, both
+//! written and read by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is
+//! how long the lockstep loop polls for the answer before it blocks.
+//!
+//! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
+//! and exits cleanly; without them the simulation runs until shutdown.
+//!
+//! `~stats_file` PATH (for `scripts/bench_ros.sh`): at the end of the run,
+//! write JSON with the steps, the wall-clock time and steps/s, and the
+//! timing of `interface::CycleStats`: per state, the wall time from
+//! publishing it to receiving the `/command` stamped like it (p50, p99,
+//! max), and the missed cycles (see there). It records into buffers
+//! allocated before the run, so it adds no allocation to the loop.
+//!
+//! Safety: it never exits on input. A `/command` that is empty, misses or
+//! repeats a joint, has a field of the wrong length or a non-finite value
+//! is refused (the last good one held); a `/wrench` above `~max_wrench` N
+//! (500) or not finite is refused; a step that would give a non-finite
+//! state, or one beyond `~max_joint_position` / `~max_joint_velocity`
+//! (100 rad, 1000 rad/s), is refused with the state kept and the clock
+//! going on. Each refusal is logged (throttled) and counted in `~status`
+//! (std_msgs/String, latched JSON: `started`, then `health` at most every
+//! `~status_period` s when a count changed, `done`) and in the
+//! `~stats_file`. In realtime mode the actuators saturate at the URDF
+//! efforts unless `~torque_limits` says otherwise (`none`, a list); in
+//! lockstep they do not (the lab's), unless set.
+//!
+//! The arm (private parameters, defaults from `~exercise`'s preset if
+//! given): `~q0` (default the lab's 0,-1,1,0.5,0,0.5), `~dt`,
+//! `~ext_force` [3], `~ext_force_start`, `~torque_limits`, `~frame`,
+//! `~kp`, `~kd` (impedance gains: one value or one per joint; zero by
+//! default, i.e. pure torque), `~lock_joints` (movable joints of the URDF
+//! held fixed at zero, comma separated: the Panda's fingers; default the
+//! preset's). The robot: `~urdf_file`, else `/robot_description`, else the
+//! preset's `urdf:`, else the built-in UR5; `~frame` the link the force
+//! acts on. `/joint_states` names the model's joints, in order: the locked
+//! ones are not joints of the model and are not published. A bad parameter
+//! is refused with an error naming it and its default used.
+
+use std::collections::BTreeMap;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::*;
+use crate::tcpros_wire::check_joint_state;
+use rosrust_msg::rosgraph_msgs::Clock;
+use rosrust_msg::sensor_msgs::JointState;
+use rosrust_msg::std_msgs::String as StringMsg;
+use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock};
+use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
+use crate::Model;
+
+const NODE: &str = "sim_node";
+
+/// Options of the node itself (the rest are the arm's settings).
+const NODE_OPTIONS: &[&str] = &[
+    "mode",
+    "steps",
+    "duration",
+    "display_rate",
+    "min_subscribers",
+    "resend_timeout",
+    "watchdog_timeout",
+    "watchdog_damping",
+    "real_time_factor",
+    "urdf_file",
+    "stats_file",
+    "spin_us",
+    "tcpros_lane",
+    "max_wrench",
+    "max_joint_position",
+    "max_joint_velocity",
+    "status_period",
+];
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mode {
+    Lockstep,
+    Realtime,
+}
+
+struct Options {
+    mode: Mode,
+    steps: Option<u64>,
+    display_rate: f64,
+    min_subscribers: usize,
+    resend_timeout: Duration,
+    watchdog_timeout: f64,
+    watchdog_damping: f64,
+    real_time_factor: f64,
+    stats_file: Option<String>,
+    spin: Duration,
+    max_wrench: f64,
+    status_period: f64,
+    bounds: StateBounds,
+}
+
+fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refused: &mut Vec<String>) -> Options {
+    let mode = match option_str(params, "mode", "lockstep").as_str() {
+        "lockstep" => Mode::Lockstep,
+        "realtime" => Mode::Realtime,
+        other => {
+            rosrust::ros_err!("{}: ~mode `{}` is not lockstep or realtime; using lockstep", NODE, other);
+            Mode::Lockstep
+        }
+    };
+    let mut steps = option_count(params, "steps", NODE);
+    if steps.is_none() {
+        let d = option_f64(params, "duration", 0.0, NODE);
+        if d > 0.0 {
+            steps = Some((d / dt).round() as u64);
+        }
+    }
+    let mut positive = |name: &str, default: f64| positive_option(params, name, default, NODE, refused);
+    let display_rate = positive("display_rate", 30.0);
+    let resend_timeout = secs(positive("resend_timeout", 0.25));
+    let watchdog_timeout = positive("watchdog_timeout", 0.1);
+    let max_wrench = positive("max_wrench", DEFAULT_MAX_WRENCH);
+    let status_period = positive("status_period", 1.0);
+    let d = StateBounds::DEFAULT;
+    let bounds = StateBounds::new(positive("max_joint_position", d.max_joint_position), positive("max_joint_velocity", d.max_joint_velocity)).unwrap_or(d);
+    let rtf = option_f64(params, "real_time_factor", 0.0, NODE);
+    Options {
+        mode,
+        steps,
+        display_rate,
+        min_subscribers: option_f64(params, "min_subscribers", 1.0, NODE).max(0.0) as usize,
+        resend_timeout,
+        watchdog_timeout,
+        max_wrench,
+        status_period,
+        bounds,
+        watchdog_damping: option_f64(params, "watchdog_damping", 10.0, NODE).max(0.0),
+        real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
+        stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
+        spin: option_spin(params, NODE),
+    }
+}
+
+/// `~stats_file`: the bench's timing, written when the run ends.
+struct Bench {
+    path: String,
+    origin: Instant,
+    stats: CycleStats,
+}
+
+impl Bench {
+    fn new(path: String, dt: f64, steps: Option<u64>) -> Self {
+        // A latency per step; an open-ended run keeps 10 min at 1 kHz.
+        let capacity = steps.map_or(600_000, |n| n.saturating_add(1).min(3_600_000)) as usize;
+        Self { path, origin: Instant::now(), stats: CycleStats::new(dt, capacity) }
+    }
+
+    fn ns(&self, t: Instant) -> u64 {
+        u64::try_from(t.saturating_duration_since(self.origin).as_nanos()).unwrap_or(u64::MAX)
+    }
+}
+
+/// `/command`, read in the loop's own thread.
+type Commands = DirectSubscriber<JointState>;
+
+/// Everything the loops share.
+struct Sim {
+    model: Model,
+    names: Vec<String>,
+    sim: Simulator,
+    state: SimState,
+    impedance: JointImpedance,
+    clock: StepClock,
+    command: JointCommand,
+    tau: Vec<f64>,
+    step: u64,
+    joint_states: DirectPublisher<Exact<JointState>>,
+    clock_pub: rosrust::Publisher<Clock>,
+    arrow: ArrowDisplay,
+    wrench: WrenchInput,
+    bench: Option<Bench>,
+    status: rosrust::Publisher<StringMsg>,
+    periodic: Every,
+    health: SimHealth,
+    bounds: StateBounds,
+    prev_q: Vec<f64>,
+    prev_v: Vec<f64>,
+    reported: (u64, u64, u64, u64, bool),
+}
+
+/// What `sim_node`'s `~status` counts.
+#[derive(Default)]
+struct SimHealth {
+    commands: Refusals,
+    inputs: Refusals,
+    params_refused: Vec<String>,
+    refused_steps: u64,
+    last_refused_step: Option<String>,
+    holding: bool,
+}
+
+impl Sim {
+    fn stamp(&self) -> rosrust::Time {
+        time_from_nanos(self.clock.stamp_nanos(self.step))
+    }
+
+    /// Publishes the current state (and the clock and arrow).
+    fn publish(&mut self) {
+        let stamp = self.stamp();
+        let msg = joint_state(&self.names, stamp, self.state.q.as_slice(), self.state.v.as_slice(), self.sim.applied_torque().as_slice());
+        if let Some(b) = &mut self.bench {
+            let at = b.ns(Instant::now());
+            b.stats.sent(self.step, at);
+        }
+        if let Err(e) = self.joint_states.send(Exact(msg)) {
+            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /joint_states: {}", NODE, e);
+        }
+        // Nobody listening: skip it (a send wakes the publisher's thread).
+        if self.clock_pub.subscriber_count() > 0 {
+            if let Err(e) = self.clock_pub.send(Clock { clock: stamp }) {
+                rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /clock: {}", NODE, e);
+            }
+        }
+        let force = self.sim.external_force(self.state.t);
+        let (sim, model, q) = (&mut self.sim, &self.model, self.state.q.as_slice());
+        self.arrow.update(stamp, &force, || sim.frame_position(model, q).ok());
+    }
+
+    /// A force from `/wrench`, if one arrived.
+    fn take_wrench(&mut self) {
+        if let Some(f) = self.wrench.take(&mut self.health.inputs) {
+            match self.sim.set_constant_force(f) {
+                Ok(()) => {
+                    rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
+                }
+                Err(e) => {
+                    rosrust::ros_warn!("{}: /wrench refused: {}", NODE, e);
+                }
+            }
+        }
+    }
+
+    /// One step under `self.tau`. A step that would give a non-finite
+    /// state is refused by the simulator (`Simulator::try_step`), and one
+    /// that would give a state beyond the sanity bounds
+    /// (`~max_joint_position`, `~max_joint_velocity`: finite, but no arm's,
+    /// and a state it could not come back from) by the node: q and q̇ are
+    /// kept, the clock goes on by dt, the refusal is logged (throttled) and
+    /// counted, and the run goes on. Allocation-free.
+    fn advance(&mut self) -> Result<(), String> {
+        self.prev_q.copy_from_slice(self.state.q.as_slice());
+        self.prev_v.copy_from_slice(self.state.v.as_slice());
+        let outcome = self
+            .sim
+            .try_step(&self.model, &mut self.state, &self.tau)
+            .map_err(|e| format!("step {} (t = {:.3} s): {e}", self.step, self.state.t))?;
+        let refused = match outcome {
+            StepOutcome::Refused(why) => {
+                self.state.t += self.sim.config.dt;
+                Some(format!("its {why} would not be finite"))
+            }
+            StepOutcome::Stepped => match self.bounds.check(&self.names, self.state.q.as_slice(), self.state.v.as_slice()) {
+                Ok(()) => None,
+                Err(e) => {
+                    self.state.q.as_mut_slice().copy_from_slice(&self.prev_q);
+                    self.state.v.as_mut_slice().copy_from_slice(&self.prev_v);
+                    Some(format!("it would give {}", e.detail.trim_start_matches("joint state ")))
+                }
+            },
+        };
+        if let Some(why) = refused {
+            let msg = format!("step {} (t = {:.3} s) refused, the state kept: {why}", self.step, self.state.t);
+            rosrust::ros_warn_throttle!(1.0, "{}: {}", NODE, msg);
+            self.health.refused_steps += 1;
+            self.health.last_refused_step = Some(msg);
+        } else if self.sim.actuators().last_tick().saturated {
+            rosrust::ros_warn_throttle!(
+                5.0,
+                "{}: t = {:.3} s: commanded torque saturated by the actuators (torque_limits {}: {:?} N·m); counted in ~status",
+                NODE,
+                self.state.t,
+                self.sim.config.torque_limits,
+                self.sim.actuators().limits()
+            );
+        }
+        self.step += 1;
+        Ok(())
+    }
+
+    /// Publishes `~status` (latched JSON): `event`, the step and time, the
+    /// refusals and the actuators' saturation.
+    fn status(&mut self, event: &str, opts: &Options) {
+        self.reported = self.counts();
+        let json = serde_json::json!({
+            "event": event,
+            "step": self.step,
+            "t": self.state.t,
+            "mode": match opts.mode { Mode::Lockstep => "lockstep", Mode::Realtime => "realtime" },
+            "torque_limits": self.sim.config.torque_limits.to_string(),
+            "holding": self.health.holding,
+            "refused_steps": self.health.refused_steps,
+            "last_refused_step": self.health.last_refused_step,
+            "commands_refused": self.health.commands,
+            "inputs_refused": self.health.inputs,
+            "params_refused": self.health.params_refused,
+            "actuators": self.sim.actuators().stats(),
+        });
+        if let Err(e) = self.status.send(StringMsg { data: json.to_string() }) {
+            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish ~status: {}", NODE, e);
+        }
+    }
+
+    fn counts(&self) -> (u64, u64, u64, u64, bool) {
+        let sat: u64 = self.sim.actuators().stats().saturated_steps.iter().sum();
+        (self.health.commands.total, self.health.inputs.total, self.health.refused_steps, sat, self.health.holding)
+    }
+
+    /// Event `health` at most every `~status_period` s when a count changed.
+    fn status_if_changed(&mut self, opts: &Options) {
+        if self.periodic.due() && self.counts() != self.reported {
+            self.status("health", opts);
+        }
+    }
+
+    /// Takes a `/command`; false (with a throttled warning) if refused.
+    fn take_command(&mut self, msg: &JointState) -> bool {
+        match self.command.update(&self.names, &msg.name, &msg.position, &msg.velocity, &msg.effort) {
+            Ok(()) => true,
+            Err(e) => {
+                rosrust::ros_warn_throttle!(1.0, "{}: /command refused: {}", NODE, e);
+                self.health.commands.record(e.kind.as_str(), &e.detail);
+                false
+            }
+        }
+    }
+
+    /// The bench: a command stamped `stamp` (taken) arrived at `at`.
+    fn answered(&mut self, stamp: &rosrust::Time, at: Instant) {
+        if let Some(b) = &mut self.bench {
+            if let Some(k) = self.clock.step_of_stamp(nanos(stamp)) {
+                let at = b.ns(at);
+                b.stats.answered(k, at);
+            }
+        }
+    }
+
+    /// The bench: the step from the current state starts, `lateness` after
+    /// its deadline.
+    fn step_starts(&mut self, lateness: Duration) {
+        if let Some(b) = &mut self.bench {
+            b.stats.step_starts(self.step, u64::try_from(lateness.as_nanos()).unwrap_or(u64::MAX));
+        }
+    }
+
+    fn commanded_torque(&mut self) {
+        self.command.torque(&self.impedance, self.state.q.as_slice(), self.state.v.as_slice(), &mut self.tau);
+    }
+}
+
+/// Lockstep: state k out, the command answering it in, one step.
+/// Returns the wall-clock time of the run.
+fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Duration, String> {
+    let mut said = false;
+    while rosrust::is_ok() && (s.joint_states.subscriber_count() < opts.min_subscribers || commands.publisher_count() < 1) {
+        if !said {
+            rosrust::ros_info!(
+                "{}: lockstep: waiting for {} /joint_states subscriber(s) and a /command publisher",
+                NODE,
+                opts.min_subscribers
+            );
+            said = true;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    rosrust::ros_info!("{}: lockstep run started", NODE);
+    let started = Instant::now();
+    let mut last_report = Instant::now();
+    while rosrust::is_ok() {
+        s.take_wrench();
+        s.publish();
+        s.status_if_changed(opts);
+        if opts.steps.is_some_and(|n| s.step >= n) {
+            break;
+        }
+        let stamp = s.clock.stamp_nanos(s.step);
+        let mut sent = Instant::now();
+        let answered = loop {
+            if !rosrust::is_ok() {
+                break false;
+            }
+            match commands.recv(opts.spin, Duration::from_millis(20)) {
+                Some(msg) => {
+                    let at = Instant::now();
+                    // Answers to an earlier state (a resend) are stale.
+                    if nanos(&msg.header.stamp) == stamp && s.take_command(&msg) {
+                        s.answered(&msg.header.stamp, at);
+                        break true;
+                    }
+                }
+                None => {
+                    if sent.elapsed() >= opts.resend_timeout {
+                        rosrust::ros_warn_throttle!(
+                            2.0,
+                            "{}: no /command answering t = {:.3} s yet; sending the state again",
+                            NODE,
+                            s.state.t
+                        );
+                        let stamp = s.stamp();
+                        let msg = joint_state(&s.names, stamp, s.state.q.as_slice(), s.state.v.as_slice(), s.sim.applied_torque().as_slice());
+                        let _ = s.joint_states.send(Exact(msg));
+                        sent = Instant::now();
+                    }
+                }
+            }
+        };
+        if !answered {
+            break;
+        }
+        s.step_starts(Duration::ZERO);
+        s.commanded_torque();
+        s.advance()?;
+        if opts.real_time_factor > 0.0 {
+            sleep_until(started + secs(s.state.t / opts.real_time_factor));
+        }
+        if last_report.elapsed() >= Duration::from_secs(5) {
+            let rate = s.step as f64 / started.elapsed().as_secs_f64();
+            rosrust::ros_info!("{}: t = {:.3} s, {:.0} steps/s", NODE, s.state.t, rate);
+            last_report = Instant::now();
+        }
+    }
+    let elapsed = started.elapsed();
+    let wall = elapsed.as_secs_f64();
+    rosrust::ros_info!("{}: lockstep: {} steps in {:.3} s of wall clock ({:.0} steps/s)", NODE, s.step, wall, s.step as f64 / wall.max(1e-9));
+    Ok(elapsed)
+}
+
+/// Realtime: steps on the wall clock, the latest command held, the
+/// watchdog holding the arm when commands stop. Returns the wall-clock
+/// time of the run.
+fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Duration, String> {
+    let period = secs(s.sim.config.dt);
+    let origin = Instant::now();
+    let mut start = origin;
+    let mut deadline = origin;
+    let mut base_step = 0u64;
+    let mut watchdog = Watchdog::new(opts.watchdog_timeout);
+    let mut holding = true;
+    rosrust::ros_info!("{}: realtime run at {:.0} Hz", NODE, 1.0 / s.sim.config.dt);
+    s.publish();
+    while rosrust::is_ok() && !opts.steps.is_some_and(|n| s.step >= n) {
+        let lateness = Instant::now().saturating_duration_since(deadline);
+        take_commands(s, commands, &mut watchdog, origin, None);
+        s.step_starts(lateness);
+        s.take_wrench();
+        if watchdog.is_fresh(origin.elapsed().as_secs_f64()) {
+            if holding {
+                rosrust::ros_info!("{}: commands coming in at t = {:.3} s", NODE, s.state.t);
+                holding = false;
+                s.health.holding = false;
+            }
+            s.commanded_torque();
+        } else {
+            if !holding {
+                rosrust::ros_warn!(
+                    "{}: no /command for {} s at t = {:.3} s: holding the arm (gravity compensation + damping)",
+                    NODE,
+                    opts.watchdog_timeout,
+                    s.state.t
+                );
+                holding = true;
+                s.health.holding = true;
+            }
+            let (sim, model, state, tau) = (&mut s.sim, &s.model, &s.state, &mut s.tau);
+            sim.hold_torque(model, state, opts.watchdog_damping, tau).map_err(|e| format!("hold torque: {e}"))?;
+        }
+        s.advance()?;
+        s.publish();
+        s.status_if_changed(opts);
+        deadline = start + period.mul_f64((s.step - base_step) as f64);
+        let now = Instant::now();
+        if now > deadline + period * 50 {
+            rosrust::ros_warn_throttle!(5.0, "{}: {:.0} ms behind the wall clock; catching up from now", NODE, (now - deadline).as_secs_f64() * 1e3);
+            start = now;
+            base_step = s.step;
+        } else {
+            take_commands(s, commands, &mut watchdog, origin, Some(deadline));
+        }
+    }
+    Ok(origin.elapsed())
+}
+
+/// Takes the commands that arrive until `until` (None: those already
+/// here), each timed as it arrives and feeding the watchdog.
+fn take_commands(s: &mut Sim, commands: &mut Commands, watchdog: &mut Watchdog, origin: Instant, until: Option<Instant>) {
+    loop {
+        let wait = until.map_or(Duration::ZERO, |t| t.saturating_duration_since(Instant::now()));
+        let Some(msg) = commands.recv(Duration::ZERO, wait) else { return };
+        let at = Instant::now();
+        if s.take_command(&msg) {
+            watchdog.feed(origin.elapsed().as_secs_f64());
+            s.answered(&msg.header.stamp, at);
+        }
+    }
+}
+
+fn run() -> Result<(), String> {
+    let params = private_params()?;
+    let mut params_refused = Vec::new();
+    for (name, value) in &params {
+        if !SIM_SETTINGS.contains(&name.as_str()) && !NODE_OPTIONS.contains(&name.as_str()) {
+            let msg = format!("unknown parameter `{name}` ({value:?}) refused (known: {} {})", SIM_SETTINGS.join(" "), NODE_OPTIONS.join(" "));
+            rosrust::ros_err!("{}: {}", NODE, msg);
+            params_refused.push(msg);
+        }
+    }
+    let mut settings: Vec<(&str, &str)> = Vec::new();
+    for (name, value) in &params {
+        if !SIM_SETTINGS.contains(&name.as_str()) {
+            continue;
+        }
+        match value {
+            Ok(v) => settings.push((name.as_str(), v.as_str())),
+            Err(e) => {
+                let msg = format!("`{name}` refused: {e}");
+                rosrust::ros_err!("{}: {}", NODE, msg);
+                params_refused.push(msg);
+            }
+        }
+    }
+    let (mut setup, refused) = SimSetup::from_settings(settings.iter().copied());
+    for e in refused {
+        let msg = format!("parameter refused, default kept: {e}");
+        rosrust::ros_err!("{}: {}", NODE, msg);
+        params_refused.push(msg);
+    }
+    let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
+    let model = load_model(urdf_file.as_deref(), setup.urdf.as_deref(), &setup.lock_joints, NODE)?;
+    for e in setup.fit(&model) {
+        rosrust::ros_err!("{}: {}", NODE, e);
+    }
+    let opts = read_options(&params, setup.sim.dt, &mut params_refused);
+    // The arm's actuators saturate by default in realtime mode (a real
+    // arm's), not in lockstep (the lab's runs, equal to the offline runner).
+    if opts.mode == Mode::Realtime && !params.contains_key("torque_limits") {
+        if let Err(e) = setup.set_value("torque_limits", "urdf") {
+            rosrust::ros_err!("{}: torque limits: {}", NODE, e);
+        }
+    }
+    let frame = model.frame_id(&setup.frame).map_err(|e| e.to_string())?;
+    let sim = Simulator::new(&model, frame, setup.sim.clone()).map_err(|e| e.to_string())?;
+    let impedance = setup.impedance(model.nv).map_err(|e| e.to_string())?;
+    let clock = StepClock::new(setup.sim.dt).map_err(|e| e.to_string())?;
+    rosrust::ros_info!(
+        "{}: {:?}, exercise {}, q0 {:?}, dt {} s, force {:?} N for t > {} s, kp {:?}, kd {:?}{}",
+        NODE,
+        opts.mode,
+        setup.exercise.as_deref().unwrap_or("(none)"),
+        setup.q0,
+        setup.sim.dt,
+        setup.sim.ext_force,
+        setup.sim.ext_force_start,
+        impedance.kp.as_slice(),
+        impedance.kd.as_slice(),
+        opts.steps.map(|n| format!(", {n} steps")).unwrap_or_default()
+    );
+
+    let joint_states = DirectPublisher::<Exact<JointState>>::new("/joint_states", 1000)?;
+    let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
+    let arrow = ArrowDisplay::new(opts.display_rate)?;
+    let mut commands = Commands::new("/command", check_joint_state)?;
+    let wrench = WrenchInput::new(NODE, opts.max_wrench)?;
+    let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| format!("cannot advertise ~status: {e}"))?;
+    status.set_latching(true);
+
+    let n = model.nv;
+    let names = model.joint_names().to_vec();
+    let mut s = Sim {
+        state: SimState::at_rest(&setup.q0),
+        model,
+        names,
+        sim,
+        impedance,
+        clock,
+        command: JointCommand::zeros(n),
+        tau: vec![0.0; n],
+        step: 0,
+        joint_states,
+        clock_pub,
+        arrow,
+        wrench,
+        bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
+        status,
+        periodic: Every::hz(1.0 / opts.status_period),
+        health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
+        bounds: opts.bounds,
+        prev_q: vec![0.0; n],
+        prev_v: vec![0.0; n],
+        reported: (0, 0, 0, 0, false),
+    };
+    s.status("started", &opts);
+    let result = match opts.mode {
+        Mode::Lockstep => lockstep(&mut s, &opts, &mut commands),
+        Mode::Realtime => realtime(&mut s, &opts, &mut commands),
+    };
+    let non_finite = non_finite_states(&s);
+    if let (Some(b), Ok(wall)) = (&mut s.bench, &result) {
+        let wall = wall.as_secs_f64();
+        let stats = serde_json::json!({
+            "node": NODE,
+            "mode": match opts.mode { Mode::Lockstep => "lockstep", Mode::Realtime => "realtime" },
+            "dt": s.sim.config.dt,
+            "steps": s.step,
+            "sim_time_s": s.state.t,
+            "wall_s": wall,
+            "steps_per_s": s.step as f64 / wall.max(1e-9),
+            "cycles": b.stats.summary(),
+            "refused_steps": s.health.refused_steps,
+            "commands_refused": s.health.commands,
+            "inputs_refused": s.health.inputs,
+            "torque_limits": s.sim.config.torque_limits.to_string(),
+            "actuators": s.sim.actuators().stats(),
+            "non_finite_states": non_finite,
+        });
+        write_stats(&b.path, &stats, NODE);
+    }
+    s.status(if result.is_ok() { "done" } else { "failed" }, &opts);
+    let result = result.map(|_| ());
+    if opts.steps.is_some() && result.is_ok() {
+        rosrust::ros_info!("{}: done after {} steps (t = {:.3} s)", NODE, s.step, s.state.t);
+        // Let the last messages leave before the publishers go.
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    result
+}
+
+/// Entries of the current state that are not finite (0 by construction:
+/// a step that would give one is refused; the stats say so).
+fn non_finite_states(s: &Sim) -> usize {
+    s.state.q.iter().chain(s.state.v.iter()).filter(|x| !x.is_finite()).count()
+}
+
+/// Runs the node: initialises rosrust as `sim_node`, simulates until the
+/// run ends or the node is shut down, and exits non-zero on a fatal error
+/// (logged). The binary `sim_node` is this call.
+pub fn main() -> ExitCode {
+    node_main(NODE, run)
+}
