@@ -645,7 +645,12 @@ impl LiveConfig {
             None => self.base.clone(),
         };
         let mut accepted = BTreeMap::new();
-        for (name, value) in settings {
+        // `q0` first: each setting is checked with the whole configuration
+        // for the model's joints, so on an arm other than the preset's
+        // (another joint count) every other one would be refused for the
+        // preset's q0.
+        let ordered = settings.iter().filter(|(n, _)| n.as_str() == "q0").chain(settings.iter().filter(|(n, _)| n.as_str() != "q0"));
+        for (name, value) in ordered {
             let value = value.trim();
             if name == "exercise" || value.is_empty() {
                 continue;
@@ -1097,6 +1102,17 @@ mod tests {
         assert_eq!(u.refused.len(), 1, "{:?}", u.refused);
         assert!(u.refused[0].contains("`kx` = `-5`"), "{:?}", u.refused);
         assert_eq!((u.config.controller.gains.kx, u.config.controller.gains.dx), (cfg.controller.gains.kx, [123.0; 3]));
+        // On a 7-joint arm with a 6-joint preset: q0 goes first, so the
+        // settings named before it are not refused for the preset's q0.
+        let mut live = LiveConfig::new("2.1", 7).unwrap();
+        let s: BTreeMap<String, String> =
+            [("dx", "200"), ("frame", "tool"), ("kq", "1,2,3,4,5,6,7"), ("q0", "0,0,0,0,0,0,0.5")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        let u = live.update(&s).unwrap();
+        assert!(u.refused.is_empty(), "{:?}", u.refused);
+        assert_eq!((u.config.q0.len(), u.config.frame.as_str(), u.config.controller.gains.kq.len(), u.config.controller.gains.dx), (7, "tool", 7, [200.0; 3]));
+        let s: BTreeMap<String, String> = [("dx", "200"), ("q0", "0,0,0,0,0,0")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        let u = live.update(&s).unwrap();
+        assert!(u.refused.iter().any(|r| r.contains("`q0`")), "{:?}", u.refused);
     }
 
     #[test]

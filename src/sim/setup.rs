@@ -271,7 +271,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("tsc_setup_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let yaml = dir.join("arm.yaml");
-        std::fs::write(&yaml, "exercise: arm\nurdf: arm.urdf\nframe: tool\nlock_joints: [finger1, finger2]\nq0: [0.5, 0.25]\n").unwrap();
+        std::fs::write(&yaml, "exercise: arm\ntitle: arm\ncontroller: { kind: ik_joint_pd }\nposition: { type: sine }\nurdf: arm.urdf\nframe: tool\nlock_joints: [finger1, finger2]\nq0: [0.5, 0.25]\n").unwrap();
         let (s, refused) = SimSetup::from_settings([("exercise", yaml.to_str().unwrap())]);
         assert!(refused.is_empty(), "{refused:?}");
         assert_eq!(s.urdf.as_deref(), Some(dir.join("arm.urdf").to_str().unwrap()));
