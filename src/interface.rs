@@ -645,12 +645,7 @@ impl LiveConfig {
             None => self.base.clone(),
         };
         let mut accepted = BTreeMap::new();
-        // `q0` first: each setting is checked with the whole configuration
-        // for the model's joints, so on an arm other than the preset's
-        // (another joint count) every other one would be refused for the
-        // preset's q0.
-        let ordered = settings.iter().filter(|(n, _)| n.as_str() == "q0").chain(settings.iter().filter(|(n, _)| n.as_str() != "q0"));
-        for (name, value) in ordered {
+        for (name, value) in settings_in_order(settings) {
             let value = value.trim();
             if name == "exercise" || value.is_empty() {
                 continue;
@@ -675,6 +670,31 @@ impl LiveConfig {
         self.refused = refused;
         Some(ConfigUpdate { config, refused: new })
     }
+}
+
+/// Settings in the order to apply them one by one with [`apply_setting`]:
+/// `q0` first, then the others by name. Each is checked with the whole
+/// configuration for the model's joints, so on an arm other than the
+/// preset's (another joint count) a setting applied before `q0` would be
+/// refused for the preset's q0.
+pub fn settings_in_order(settings: &BTreeMap<String, String>) -> impl Iterator<Item = (&String, &String)> {
+    let q0 = settings.iter().filter(|(n, _)| n.as_str() == "q0");
+    q0.chain(settings.iter().filter(|(n, _)| n.as_str() != "q0"))
+}
+
+/// A node's robot cannot change while it runs: when `config` asks for
+/// other `lock_joints` than the running model was built with (`locked`),
+/// they are put back and the refusal, naming the setting, is returned.
+pub fn keep_locked_joints(config: &mut ExperimentConfig, locked: &[String]) -> Option<String> {
+    if config.lock_joints == locked {
+        return None;
+    }
+    let msg = format!(
+        "`lock_joints` = {:?} refused: the robot's joints cannot change while the node runs (it runs with {:?}); restart it to change them",
+        config.lock_joints, locked
+    );
+    config.lock_joints = locked.to_vec();
+    Some(msg)
 }
 
 /// Refused inputs, counted by class for a node's `~status`, with the last
@@ -1113,6 +1133,17 @@ mod tests {
         let s: BTreeMap<String, String> = [("dx", "200"), ("q0", "0,0,0,0,0,0")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
         let u = live.update(&s).unwrap();
         assert!(u.refused.iter().any(|r| r.contains("`q0`")), "{:?}", u.refused);
+        let order: Vec<&str> = settings_in_order(&s).map(|(n, _)| n.as_str()).collect();
+        assert_eq!(order, ["q0", "dx"]);
+        // The locked joints stay those of the model.
+        let locked = vec!["f1".to_string(), "f2".to_string()];
+        let mut c = u.config.clone();
+        c.lock_joints = locked.clone();
+        assert_eq!(keep_locked_joints(&mut c, &locked), None);
+        c.lock_joints = vec!["f1".into()];
+        let msg = keep_locked_joints(&mut c, &locked).unwrap();
+        assert!(msg.contains("`lock_joints`") && msg.contains("cannot change"), "{msg}");
+        assert_eq!(c.lock_joints, locked);
     }
 
     #[test]

@@ -110,7 +110,7 @@ use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
 use crate::control::Controller;
 use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
-use crate::interface::{ee_markers, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
+use crate::interface::{ee_markers, keep_locked_joints, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
 use crate::orientation::orientation_error;
 use crate::sim::StepOutcome;
 use crate::Model;
@@ -398,13 +398,7 @@ impl Reconfigurer {
             out.param_refused(t, session, r);
         }
         let mut update = self.live.update(&settings)?;
-        if update.config.lock_joints != self.locked {
-            update.refused.push(format!(
-                "`lock_joints` = {:?} refused: the robot's joints cannot change while the node runs (it runs with {:?}); restart it to change them",
-                update.config.lock_joints, self.locked
-            ));
-            update.config.lock_joints = self.locked.clone();
-        }
+        update.refused.extend(keep_locked_joints(&mut update.config, &self.locked));
         for r in &update.refused {
             rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
             out.param_refused(t, session, r);
