@@ -23,6 +23,9 @@ core=(
   ros-robot-state-publisher
   # `rostopic hz /tf` and tf message introspection
   ros-tf2-msgs python3-tf2-msgs
+  # dynamic_reconfigure: the messages the nodes' servers are built from, and
+  # the reference client (dynparam, dynamic_reconfigure.client) the tests use
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
 )
 rviz_extras=(
   rviz joint-state-publisher-gui

@@ -52,6 +52,7 @@ pub mod control;
 pub mod experiment;
 pub mod interface;
 pub mod orientation;
+pub mod reconfigure;
 pub mod sim;
 pub mod tcpros_wire;
 pub mod trajectory;
