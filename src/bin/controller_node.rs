@@ -76,6 +76,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use ros_common::dynamic_reconfigure::{settings_part, ControllerSettings};
 use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
 use task_space_control::tcpros_wire::{check_joint_state, check_pose_stamped};
@@ -85,7 +86,7 @@ use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
 use task_space_control::experiment::{ControlSession, Experiment, ExperimentConfig};
-use task_space_control::interface::{ee_markers, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
+use task_space_control::interface::{ee_markers, ControlEndpoint, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
 use task_space_control::orientation::orientation_error;
 use task_space_control::sim::StepOutcome;
 use task_space_control::Model;
@@ -120,28 +121,6 @@ const NODE_OPTIONS: &[&str] = &[
 ];
 
 type Params = BTreeMap<String, Result<String, String>>;
-
-/// The settings part of the parameters; values that cannot be read as a
-/// setting are refused by name (logged once, and returned for `~status`).
-fn settings_of(params: &Params, reported: &mut Vec<String>) -> (BTreeMap<String, String>, Vec<String>) {
-    let mut out = BTreeMap::new();
-    out.insert("torque_limits".to_string(), default_torque_limits(params).to_string());
-    let mut current = Vec::new();
-    for (k, v) in params {
-        if NODE_OPTIONS.contains(&k.as_str()) {
-            continue;
-        }
-        match v {
-            Ok(text) => {
-                out.insert(k.clone(), text.clone());
-            }
-            Err(e) => current.push(format!("`{k}` refused: {e}")),
-        }
-    }
-    let new: Vec<String> = current.iter().filter(|m| !reported.contains(m)).cloned().collect();
-    *reported = current;
-    (out, new)
-}
 
 /// `torque_limits` when the parameter is not given: the URDF efforts
 /// (`urdf`), as a real arm needs, except for the lab's lockstep runs
@@ -318,10 +297,12 @@ impl Outputs {
     }
 }
 
-/// Reads the parameters again and switches configuration if they changed.
+/// Reads the parameters again and switches configuration if they changed;
+/// serves dynamic_reconfigure (`ros_common::dynamic_reconfigure`): a
+/// `dynparam set` goes the same way as a `rosparam set`, and the private
+/// params show the values in force.
 struct Reconfigurer {
-    live: LiveConfig,
-    reported: Vec<String>,
+    live: ControllerSettings,
     every: Every,
     params: Params,
 }
@@ -331,49 +312,52 @@ impl Reconfigurer {
     /// preset if the settings give one that does not build.
     fn start(model: &Model, period: f64, out: &mut Outputs) -> Result<(Self, ExperimentConfig), String> {
         let params = private_params()?;
-        let mut live = LiveConfig::new(DEFAULT_EXERCISE, model.nv).map_err(|e| e.to_string())?;
-        let mut reported = Vec::new();
-        let (settings, unreadable) = settings_of(&params, &mut reported);
-        let update = live.update(&settings).ok_or("no configuration")?;
-        for r in unreadable.iter().chain(&update.refused) {
+        let node_defaults = [("torque_limits".to_string(), default_torque_limits(&params).to_string())].into();
+        let (mut live, mut config, refused) = ControllerSettings::start(NODE, model, DEFAULT_EXERCISE, node_defaults, &settings_part(&params, NODE_OPTIONS))?;
+        for r in &refused {
             rosrust::ros_err!("{}: {}", NODE, r);
             out.health.param_refused(r);
         }
-        let mut config = update.config;
         if let Err(e) = config.validate(model.nv).and_then(|_| model.frame_id(&config.frame).map(|_| ())) {
-            let msg = format!("the settings give a configuration that does not build ({e}); using preset {} as it is", live.exercise());
+            let msg = format!("the settings give a configuration that does not build ({e}); using preset {} as it is", config.exercise);
             rosrust::ros_err!("{}: {}", NODE, msg);
             out.health.param_refused(&msg);
-            config = ExperimentConfig::preset(live.exercise()).map_err(|e| e.to_string())?;
+            config = ExperimentConfig::preset(&config.exercise).map_err(|e| e.to_string())?;
         }
-        Ok((Self { live, reported, every: Every::hz(1.0 / period.max(1e-3)), params }, config))
+        live.settle(&config);
+        Ok((Self { live, every: Every::hz(1.0 / period.max(1e-3)), params }, config))
     }
 
-    /// At most every poll period: the new configuration, if the parameters
-    /// changed and give a new one (refusals logged and reported by name;
-    /// the running configuration stays).
+    /// A `~set_parameters` call at once, the parameters at most every poll
+    /// period: the new configuration, if they give one (refusals logged and
+    /// reported by name; the running configuration stays). Without a
+    /// switch the values in force are shown (and calls answered) here;
+    /// after one, by `self.live.settle`.
     fn poll(&mut self, out: &mut Outputs, t: f64, session: &ControlSession) -> Option<ExperimentConfig> {
-        if !self.every.due() {
-            return None;
-        }
-        match private_params() {
-            Ok(p) => self.params = p,
-            Err(e) => {
-                rosrust::ros_warn_throttle!(5.0, "{}: cannot read the parameters: {}", NODE, e);
-                return None;
+        let (mut next, mut refused) = self.live.from_requests();
+        if self.every.due() {
+            match private_params() {
+                Ok(p) => {
+                    self.params = p;
+                    let (n, r) = self.live.from_params(&settings_part(&self.params, NODE_OPTIONS));
+                    next = n.or(next);
+                    refused.extend(r);
+                }
+                Err(e) => {
+                    rosrust::ros_warn_throttle!(5.0, "{}: cannot read the parameters: {}", NODE, e);
+                }
             }
         }
-        let (settings, unreadable) = settings_of(&self.params, &mut self.reported);
-        for r in &unreadable {
+        for r in &refused {
             rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
             out.param_refused(t, session, r);
         }
-        let update = self.live.update(&settings)?;
-        for r in &update.refused {
-            rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
-            out.param_refused(t, session, r);
+        let next = next?;
+        if next != session.config {
+            return Some(next);
         }
-        (update.config != session.config).then_some(update.config)
+        self.live.settle(&session.config);
+        None
     }
 
     fn target_duration(&self) -> f64 {
@@ -513,6 +497,7 @@ fn standalone(model: Model) -> Result<(), String> {
         if let Some(config) = reconf.poll(&mut out, ep.time(), &ep.session) {
             let r = ep.reconfigure(config);
             report_switch(r, &mut out, ep.time(), &ep.session);
+            reconf.live.settle(&ep.session.config);
         }
         out.health_if_changed(ep.time(), &ep.session);
     }
@@ -599,6 +584,7 @@ fn in_process(model: Model) -> Result<(), String> {
         if let Some(config) = reconf.poll(&mut out, t, &exp.session) {
             let r = exp.reconfigure(config);
             report_switch(r, &mut out, t, &exp.session);
+            reconf.live.settle(&exp.session.config);
         }
         out.health_if_changed(t, &exp.session);
         // A bad step never ends the simulation: one that would give a

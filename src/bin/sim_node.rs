@@ -79,6 +79,7 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use ros_common::dynamic_reconfigure::ForceSettings;
 use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
 use task_space_control::tcpros_wire::check_joint_state;
@@ -213,6 +214,8 @@ struct Sim {
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     wrench: WrenchInput,
+    /// The force as a dynamic_reconfigure server (`ros_common::dynamic_reconfigure`).
+    force: ForceSettings,
     bench: Option<Bench>,
     status: rosrust::Publisher<StringMsg>,
     periodic: Every,
@@ -261,15 +264,31 @@ impl Sim {
         self.arrow.update(stamp, &force, || sim.frame_position(model, q).ok());
     }
 
-    /// A force from `/wrench`, if one arrived.
+    /// A force from `/wrench`, if one arrived, or from dynamic_reconfigure.
     fn take_wrench(&mut self) {
         if let Some(f) = self.wrench.take(&mut self.health.inputs) {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
+                    self.force.follow(f);
                 }
                 Err(e) => {
                     rosrust::ros_warn!("{}: /wrench refused: {}", NODE, e);
+                }
+            }
+        }
+        let (force, refused) = self.force.poll();
+        for r in refused {
+            rosrust::ros_err!("{}: {}; the force stays", NODE, r);
+            self.health.params_refused.push(r);
+        }
+        if let Some(f) = force {
+            match self.sim.set_constant_force(f) {
+                Ok(()) => {
+                    rosrust::ros_info!("{}: external force {:?} N from dynamic_reconfigure at t = {:.3} s", NODE, f, self.state.t);
+                }
+                Err(e) => {
+                    rosrust::ros_warn!("{}: force refused: {}", NODE, e);
                 }
             }
         }
@@ -623,6 +642,7 @@ fn run() -> Result<(), String> {
         clock_pub,
         arrow,
         wrench,
+        force: ForceSettings::new(NODE, setup.sim.ext_force, opts.max_wrench)?,
         bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
         status,
         periodic: Every::hz(1.0 / opts.status_period),

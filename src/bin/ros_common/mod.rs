@@ -5,6 +5,7 @@
 
 #![allow(dead_code)]
 
+pub mod dynamic_reconfigure;
 pub mod tcpros;
 
 use std::collections::BTreeMap;
