@@ -620,6 +620,29 @@ impl ParamSync {
         Ok(config)
     }
 
+    /// The first settings, from the parameters a node starts with: the
+    /// exercise first, then every other parameter whose value is not the
+    /// one the node would write for that exercise's preset. So a node
+    /// started again over its predecessor's parameters takes the user's
+    /// settings back, not the preset values it had written (which would
+    /// then stay across a later exercise change).
+    pub fn start(&mut self, params: &BTreeMap<String, ParamRead>) -> Applied {
+        let mut refused = Vec::new();
+        if let Some(e) = params.get("exercise") {
+            refused.extend(self.apply(&[("exercise".to_string(), e.clone())]).refused);
+        }
+        for (name, value) in param_values(&self.config, self.model.nv) {
+            if let Some(text) = param_text(&value) {
+                self.written.insert(name.to_string(), text);
+            }
+        }
+        let changes: Vec<(String, ParamRead)> = self.changed(params).into_iter().filter(|(n, _)| n != "exercise").collect();
+        let mut applied = self.apply(&changes);
+        refused.append(&mut applied.refused);
+        applied.refused = refused;
+        applied
+    }
+
     /// The parameters (the node's settings part, by name) that changed
     /// since the last call and are not what the node wrote: the user's
     /// changes. A parameter that is gone is a change to "" (back to the
@@ -968,6 +991,41 @@ mod tests {
         let a = sync2.apply(&ch);
         assert_eq!(a.config.controller.gains.kx, [1000.0; 3]);
         assert_eq!(sync2.defaults().exercise, "3.1");
+    }
+
+    #[test]
+    fn a_node_started_again_over_its_predecessors_params_keeps_only_the_users_settings() {
+        let model = ur5();
+        // What the first node left: 1.4's values in force, kx set by the user.
+        let mut first = ParamSync::new("2.1", &model, BTreeMap::new()).unwrap();
+        let mut server = params(&[("exercise", "1.4")]);
+        let a = first.start(&server);
+        assert!(a.refused.is_empty(), "{:?}", a.refused);
+        server.insert("kx".into(), Ok("500".into()));
+        let ch = first.changed(&server);
+        let a = first.apply(&ch);
+        for (n, v) in first.to_write(&a.config, &server) {
+            server.insert(n, Ok(param_text(&v).unwrap()));
+        }
+        assert_eq!(server["controller"], Ok("cartesian_pd".to_string()));
+        // The second one.
+        let mut second = ParamSync::new("2.1", &model, BTreeMap::new()).unwrap();
+        let a = second.start(&server);
+        assert!(a.refused.is_empty(), "{:?}", a.refused);
+        assert_eq!(a.config, first.config().clone());
+        assert_eq!(second.overrides().keys().collect::<Vec<_>>(), vec!["exercise", "kx"], "the preset's values are not taken as settings");
+        assert_eq!(second.overrides()["kx"], "500.0,500.0,500.0");
+        server.insert("exercise".into(), Ok("3.1".into()));
+        let ch = second.changed(&server);
+        let a = second.apply(&ch);
+        assert_eq!(a.config.controller.kind, ControllerKind::Pd6d, "3.1's law");
+        assert_eq!(a.config.controller.gains.kx, [500.0; 3], "the user's kx");
+        // A bad exercise at start is refused by name, the default kept.
+        let mut third = ParamSync::new("2.1", &model, BTreeMap::new()).unwrap();
+        let a = third.start(&params(&[("exercise", "9.9"), ("dx", "100")]));
+        assert_eq!(a.refused.len(), 1, "{:?}", a.refused);
+        assert!(a.refused[0].starts_with("`exercise` = `9.9` refused"), "{:?}", a.refused);
+        assert_eq!((a.config.exercise.as_str(), a.config.controller.gains.dx), ("2.1", [100.0; 3]));
     }
 
     #[test]

@@ -174,8 +174,7 @@ impl ControllerSettings {
         params: &BTreeMap<String, ParamRead>,
     ) -> Result<(Self, ExperimentConfig, Vec<String>), String> {
         let mut sync = ParamSync::new(default_exercise, model, node_defaults).map_err(|e| e.to_string())?;
-        let changes = sync.changed(params);
-        let applied = sync.apply(&changes);
+        let applied = sync.start(params);
         let defaults = sync.defaults();
         let joint_names = model.joint_names().to_vec();
         let table = ControllerParams::new(&joint_names, &defaults);
