@@ -34,6 +34,15 @@
 //! unknown name or bad value is refused with an error naming it, and the
 //! running controller stays.
 //!
+//! The private params show the values in force (the node writes them at
+//! start and after each change; its own writes are not taken back as
+//! settings), and a dynamic_reconfigure server (`~parameter_descriptions`,
+//! `~parameter_updates`, `~set_parameters`; `dynparam`) sets the same
+//! settings the same way: the law, the gains per axis (`kx_x`, …) and per
+//! joint (`kq_<joint>`, …), `rho`, `pseudo_inverse`, `null_space`,
+//! `torque_limits`, `torque_rate_limit` (`task_space_control::reconfigure`,
+//! `ros_common::dynamic_reconfigure`).
+//!
 //! `/joint_states` comes in through a `tcpros::DirectSubscriber` and
 //! `/command` goes out through a `tcpros::DirectPublisher`, read and written
 //! by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is how long the loop

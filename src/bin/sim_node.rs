@@ -19,6 +19,10 @@
 //!   replacing the force of the parameters;
 //! * draws the external force on `/arrow` (visualization_msgs/MarkerArray,
 //!   frame `world`) at `~display_rate`, and clears it when the force ends.
+//! * serves the external force by dynamic_reconfigure (`dynparam set
+//!   /sim_node ...`): `force_on`, `force_magnitude` (N, up to
+//!   `~max_wrench`), `force_direction_x/y/z` (world); a set acts from that
+//!   step on, as a `/wrench` does (`ros_common::dynamic_reconfigure`).
 //!
 //! Modes (`~mode`):
 //!
