@@ -147,6 +147,7 @@ pub mod interface;
 pub mod orientation;
 #[cfg(feature = "ros")]
 pub mod ros;
+pub mod reconfigure;
 pub mod sim;
 pub mod tcpros_wire;
 pub mod trajectory;

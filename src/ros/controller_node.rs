@@ -35,6 +35,15 @@
 //! unknown name or bad value is refused with an error naming it, and the
 //! running controller stays.
 //!
+//! The private params show the values in force (the node writes them at
+//! start and after each change; its own writes are not taken back as
+//! settings), and a dynamic_reconfigure server (`~parameter_descriptions`,
+//! `~parameter_updates`, `~set_parameters`; `dynparam`) sets the same
+//! settings the same way: the law, the gains per axis (`kx_x`, …) and per
+//! joint (`kq_<joint>`, …), `rho`, `pseudo_inverse`, `null_space`,
+//! `torque_limits`, `torque_rate_limit` (`task_space_control::reconfigure`,
+//! `ros::dynamic_reconfigure`).
+//!
 //! `/joint_states` comes in through a `tcpros::DirectSubscriber` and
 //! `/command` goes out through a `tcpros::DirectPublisher`, read and written
 //! by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is how long the loop
@@ -100,6 +109,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use super::dynamic_reconfigure::{settings_part, ControllerSettings};
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
 use crate::tcpros_wire::{check_joint_state, check_pose_stamped};
@@ -110,7 +120,7 @@ use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
 use crate::control::Controller;
 use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
-use crate::interface::{ee_markers, keep_locked_joints, ControlEndpoint, LiveConfig, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
+use crate::interface::{ee_markers, keep_locked_joints, ControlEndpoint, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
 use crate::orientation::orientation_error;
 use crate::sim::StepOutcome;
 use crate::Model;
@@ -145,28 +155,6 @@ const NODE_OPTIONS: &[&str] = &[
 ];
 
 type Params = BTreeMap<String, Result<String, String>>;
-
-/// The settings part of the parameters; values that cannot be read as a
-/// setting are refused by name (logged once, and returned for `~status`).
-fn settings_of(params: &Params, reported: &mut Vec<String>) -> (BTreeMap<String, String>, Vec<String>) {
-    let mut out = BTreeMap::new();
-    out.insert("torque_limits".to_string(), default_torque_limits(params).to_string());
-    let mut current = Vec::new();
-    for (k, v) in params {
-        if NODE_OPTIONS.contains(&k.as_str()) {
-            continue;
-        }
-        match v {
-            Ok(text) => {
-                out.insert(k.clone(), text.clone());
-            }
-            Err(e) => current.push(format!("`{k}` refused: {e}")),
-        }
-    }
-    let new: Vec<String> = current.iter().filter(|m| !reported.contains(m)).cloned().collect();
-    *reported = current;
-    (out, new)
-}
 
 /// `torque_limits` when the parameter is not given: the URDF efforts
 /// (`urdf`), as a real arm needs, except for the lab's lockstep runs
@@ -343,12 +331,14 @@ impl Outputs {
     }
 }
 
-/// Reads the parameters again and switches configuration if they changed.
+/// Reads the parameters again and switches configuration if they changed;
+/// serves dynamic_reconfigure (`ros::dynamic_reconfigure`): a
+/// `dynparam set` goes the same way as a `rosparam set`, and the private
+/// params show the values in force.
 struct Reconfigurer {
-    live: LiveConfig,
+    live: ControllerSettings,
     /// The model's locked joints (fixed while the node runs).
     locked: Vec<String>,
-    reported: Vec<String>,
     every: Every,
     params: Params,
 }
@@ -358,52 +348,58 @@ impl Reconfigurer {
     /// preset if the settings give one that does not build.
     fn start(model: &Model, locked: &[String], period: f64, out: &mut Outputs) -> Result<(Self, ExperimentConfig), String> {
         let params = private_params()?;
-        let mut live = LiveConfig::new(DEFAULT_EXERCISE, model.nv).map_err(|e| e.to_string())?;
-        let mut reported = Vec::new();
-        let (settings, unreadable) = settings_of(&params, &mut reported);
-        let update = live.update(&settings).ok_or("no configuration")?;
-        for r in unreadable.iter().chain(&update.refused) {
+        let node_defaults = [("torque_limits".to_string(), default_torque_limits(&params).to_string())].into();
+        let (mut live, mut config, mut refused) = ControllerSettings::start(NODE, model, DEFAULT_EXERCISE, node_defaults, &settings_part(&params, NODE_OPTIONS))?;
+        refused.extend(keep_locked_joints(&mut config, locked));
+        for r in &refused {
             rosrust::ros_err!("{}: {}", NODE, r);
             out.health.param_refused(r);
         }
-        let mut config = update.config;
         if let Err(e) = config.validate(model.nv).and_then(|_| model.frame_id(&config.frame).map(|_| ())) {
-            let msg = format!("the settings give a configuration that does not build ({e}); using preset {} as it is", live.exercise());
+            let msg = format!("the settings give a configuration that does not build ({e}); using preset {} as it is", config.exercise);
             rosrust::ros_err!("{}: {}", NODE, msg);
             out.health.param_refused(&msg);
-            config = ExperimentConfig::preset(live.exercise()).map_err(|e| e.to_string())?;
+            config = ExperimentConfig::preset(&config.exercise).map_err(|e| e.to_string())?;
         }
         // What the model was built with (`robot_of`), whatever the preset says.
         config.lock_joints = locked.to_vec();
-        Ok((Self { live, locked: locked.to_vec(), reported, every: Every::hz(1.0 / period.max(1e-3)), params }, config))
+        live.settle(&config);
+        Ok((Self { live, locked: locked.to_vec(), every: Every::hz(1.0 / period.max(1e-3)), params }, config))
     }
 
-    /// At most every poll period: the new configuration, if the parameters
-    /// changed and give a new one (refusals logged and reported by name;
-    /// the running configuration stays).
+    /// A `~set_parameters` call at once, the parameters at most every poll
+    /// period: the new configuration, if they give one (refusals logged and
+    /// reported by name; the running configuration stays). Without a
+    /// switch the values in force are shown (and calls answered) here;
+    /// after one, by `self.live.settle`.
     fn poll(&mut self, out: &mut Outputs, t: f64, session: &ControlSession) -> Option<ExperimentConfig> {
-        if !self.every.due() {
-            return None;
-        }
-        match private_params() {
-            Ok(p) => self.params = p,
-            Err(e) => {
-                rosrust::ros_warn_throttle!(5.0, "{}: cannot read the parameters: {}", NODE, e);
-                return None;
+        let (mut next, mut refused) = self.live.from_requests();
+        if self.every.due() {
+            match private_params() {
+                Ok(p) => {
+                    self.params = p;
+                    let (n, r) = self.live.from_params(&settings_part(&self.params, NODE_OPTIONS));
+                    next = n.or(next);
+                    refused.extend(r);
+                }
+                Err(e) => {
+                    rosrust::ros_warn_throttle!(5.0, "{}: cannot read the parameters: {}", NODE, e);
+                }
             }
         }
-        let (settings, unreadable) = settings_of(&self.params, &mut self.reported);
-        for r in &unreadable {
+        if let Some(n) = next.as_mut() {
+            refused.extend(keep_locked_joints(n, &self.locked));
+        }
+        for r in &refused {
             rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
             out.param_refused(t, session, r);
         }
-        let mut update = self.live.update(&settings)?;
-        update.refused.extend(keep_locked_joints(&mut update.config, &self.locked));
-        for r in &update.refused {
-            rosrust::ros_err!("{}: {}; {} keeps running", NODE, r, session.controller_name());
-            out.param_refused(t, session, r);
+        let next = next?;
+        if next != session.config {
+            return Some(next);
         }
-        (update.config != session.config).then_some(update.config)
+        self.live.settle(&session.config);
+        None
     }
 
     fn target_duration(&self) -> f64 {
@@ -547,6 +543,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
                 Err(e) => Err(e),
             };
             report_switch(r, &mut out, ep.time(), &ep.session);
+            reconf.live.settle(&ep.session.config);
         }
         out.health_if_changed(ep.time(), &ep.session);
     }
@@ -637,6 +634,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
                 Err(e) => Err(e),
             };
             report_switch(r, &mut out, t, &exp.session);
+            reconf.live.settle(&exp.session.config);
         }
         out.health_if_changed(t, &exp.session);
         // A bad step never ends the simulation: one that would give a

@@ -20,6 +20,7 @@
 
 pub mod controller_node;
 pub mod sim_node;
+pub mod dynamic_reconfigure;
 pub mod tcpros;
 
 use std::collections::BTreeMap;
