@@ -22,9 +22,9 @@ use std::time::Duration;
 use rosrust_msg::dynamic_reconfigure::{
     BoolParameter, Config, ConfigDescription, DoubleParameter, Group, GroupState, IntParameter, ParamDescription, Reconfigure, ReconfigureRes, StrParameter,
 };
-use task_space_control::experiment::ExperimentConfig;
-use task_space_control::reconfigure::{param_text, ControllerParams, ExternalForce, ParamRead, ParamSpec, ParamSync, ParamValue, ROOT_GROUP};
-use task_space_control::Model;
+use crate::experiment::ExperimentConfig;
+use crate::reconfigure::{param_text, ControllerParams, ExternalForce, ParamRead, ParamSpec, ParamSync, ParamValue, ROOT_GROUP};
+use crate::Model;
 
 /// How long the service waits for the node's loop to answer.
 const ANSWER_TIMEOUT: Duration = Duration::from_secs(5);
