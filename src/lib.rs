@@ -40,6 +40,8 @@
 //! * [`control`] — the lab's controllers behind one trait.
 //! * [`sim`] — the simulated arm.
 //! * [`experiment`] — exercise presets, the offline runner, logs and plots.
+//! * [`target_handle`] — the RViz target handle (interactive marker) as
+//!   plain data: its look, its pose, the server's protocol state.
 #![allow(non_snake_case)]
 
 pub mod algorithms;
@@ -53,6 +55,7 @@ pub mod experiment;
 pub mod interface;
 pub mod orientation;
 pub mod sim;
+pub mod target_handle;
 pub mod tcpros_wire;
 pub mod trajectory;
 

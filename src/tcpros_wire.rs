@@ -105,6 +105,25 @@ pub fn check_pose_stamped(payload: &[u8]) -> Result<(), WireError> {
     check_stamped(payload, 7 * 8, "pose")
 }
 
+/// Checks a whole visualization_msgs/InteractiveMarkerFeedback (header,
+/// client_id, marker_name, control_name, event_type, pose, menu_entry_id,
+/// mouse_point, mouse_point_valid).
+pub fn check_interactive_marker_feedback(payload: &[u8]) -> Result<(), WireError> {
+    let mut w = Walk { bytes: payload, at: 0 };
+    w.take("header.seq", 4)?;
+    w.take("header.stamp", 8)?;
+    w.string("header.frame_id")?;
+    w.string("client_id")?;
+    w.string("marker_name")?;
+    w.string("control_name")?;
+    w.take("event_type", 1)?;
+    w.take("pose", 7 * 8)?;
+    w.take("menu_entry_id", 4)?;
+    w.take("mouse_point", 3 * 8)?;
+    w.take("mouse_point_valid", 1)?;
+    w.end()
+}
+
 /// Checks that `payload` (a message without its byte count) is a whole
 /// sensor_msgs/JointState: every string and array count fits in the bytes
 /// that follow it, and nothing is left over. A decoder that trusts the
@@ -492,6 +511,44 @@ mod tests {
         let mut huge = wrench.clone();
         huge[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
         assert!(matches!(check_wrench_stamped(&huge), Err(WireError::Truncated { what: "header.frame_id", .. })));
+    }
+
+    fn string(b: &mut Vec<u8>, s: &[u8]) {
+        b.extend_from_slice(&(s.len() as u32).to_le_bytes());
+        b.extend_from_slice(s);
+    }
+
+    #[test]
+    fn interactive_marker_feedback_checks_every_field() {
+        let mut fb = vec![0u8; 12];
+        string(&mut fb, b"world");
+        string(&mut fb, b"/rviz/InteractiveMarkers");
+        string(&mut fb, b"ee_target");
+        string(&mut fb, b"move_x");
+        fb.push(1); // POSE_UPDATE
+        for x in [0.5, 0.1, 0.4, 0.0, 0.0, 0.0, 1.0] {
+            fb.extend_from_slice(&f64::to_le_bytes(x));
+        }
+        fb.extend_from_slice(&0u32.to_le_bytes());
+        for x in [0.0f64; 3] {
+            fb.extend_from_slice(&x.to_le_bytes());
+        }
+        fb.push(0);
+        assert_eq!(fb.len(), 12 + 4 + 5 + 4 + 24 + 4 + 9 + 4 + 6 + 1 + 56 + 4 + 24 + 1);
+        check_interactive_marker_feedback(&fb).expect("a whole InteractiveMarkerFeedback");
+        for cut in 0..fb.len() {
+            assert!(check_interactive_marker_feedback(&fb[..cut]).is_err(), "cut at {cut} passed");
+        }
+        let mut long = fb.clone();
+        long.push(0);
+        assert!(matches!(check_interactive_marker_feedback(&long), Err(WireError::Trailing(1))));
+        // A huge marker_name count is refused before anything is taken.
+        let at = 12 + 4 + 5 + 4 + 24;
+        let mut huge = fb.clone();
+        huge[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(matches!(check_interactive_marker_feedback(&huge), Err(WireError::Truncated { what: "marker_name", .. })));
+        // A PoseStamped is not one.
+        assert!(check_interactive_marker_feedback(&stamped(b"", &[0.5, 0.1, 0.4, 0.0, 0.0, 0.0, 1.0])).is_err());
     }
 
     #[test]

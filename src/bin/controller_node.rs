@@ -22,6 +22,10 @@
 //!   moves the reference there smoothly (minimum jerk over
 //!   `~target_duration` s, 2); a zero quaternion keeps the desired
 //!   orientation;
+//! * serves the target handle, an interactive marker for RViz on
+//!   `~target_handle/{update_full,update,feedback}`: dragging it (released,
+//!   or a POSE_UPDATE feedback) moves the reference like `~target`
+//!   (`ros_common::interactive_marker`);
 //! * publishes `~status` (std_msgs/String, latched, JSON): the event
 //!   (`started`, `reconfigured`, `refused`), the time, the running law and
 //!   the configuration in force.
@@ -76,6 +80,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use ros_common::interactive_marker::TargetHandleServer;
 use ros_common::tcpros::{DirectPublisher, DirectSubscriber};
 use ros_common::*;
 use task_space_control::tcpros_wire::{check_joint_state, check_pose_stamped};
@@ -469,6 +474,7 @@ fn standalone(model: Model) -> Result<(), String> {
     // Read in this thread, each message checked before it is decoded.
     let mut states = DirectSubscriber::<JointState>::new("/joint_states", check_joint_state)?;
     let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
+    let mut handle = TargetHandleServer::new(NODE, &ep.session, ep.time())?;
     let spin = option_spin(&reconf.params, NODE);
     let origin = Instant::now();
     // Waits no longer than the watchdog's resolution needs.
@@ -510,6 +516,7 @@ fn standalone(model: Model) -> Result<(), String> {
             let (t, d) = (ep.time(), reconf.target_duration());
             handle_target(&msg, &mut ep.session, t, d, &mut out.health);
         }
+        handle.spin(&mut ep.session, ep.time(), || reconf.target_duration(), &mut out.health.inputs);
         if let Some(config) = reconf.poll(&mut out, ep.time(), &ep.session) {
             let r = ep.reconfigure(config);
             report_switch(r, &mut out, ep.time(), &ep.session);
@@ -556,6 +563,7 @@ fn in_process(model: Model) -> Result<(), String> {
     let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
     let mut wrench = WrenchInput::new(NODE, max_wrench)?;
     let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
+    let mut handle = TargetHandleServer::new(NODE, &exp.session, exp.state.t)?;
 
     let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
     if joint_states.subscriber_count() < min_subscribers {
@@ -586,6 +594,7 @@ fn in_process(model: Model) -> Result<(), String> {
             let d = reconf.target_duration();
             handle_target(&m, &mut exp.session, t, d, &mut out.health);
         }
+        handle.spin(&mut exp.session, t, || reconf.target_duration(), &mut out.health.inputs);
         if let Some(f) = wrench.take(&mut out.health.inputs) {
             match exp.sim.set_constant_force(f) {
                 Ok(()) => {

@@ -79,6 +79,12 @@ impl ControlSession {
         }
     }
 
+    /// The smooth target the reference follows, once one was set
+    /// ([`ControlSession::set_target`]).
+    pub fn target(&self) -> Option<&SmoothTarget> {
+        self.target.as_ref()
+    }
+
     /// The reference used at the last tick.
     pub fn last_reference(&self) -> Option<&TaskReference> {
         self.last.as_ref()

@@ -5,6 +5,7 @@
 
 #![allow(dead_code)]
 
+pub mod interactive_marker;
 pub mod tcpros;
 
 use std::collections::BTreeMap;
