@@ -516,7 +516,8 @@ fn standalone(model: Model) -> Result<(), String> {
             let (t, d) = (ep.time(), reconf.target_duration());
             handle_target(&msg, &mut ep.session, t, d, &mut out.health);
         }
-        handle.spin(&mut ep.session, ep.time(), || reconf.target_duration(), &mut out.health.inputs);
+        let t = ep.time();
+        handle.spin(&mut ep.session, t, || reconf.target_duration(), &mut out.health.inputs);
         if let Some(config) = reconf.poll(&mut out, ep.time(), &ep.session) {
             let r = ep.reconfigure(config);
             report_switch(r, &mut out, ep.time(), &ep.session);

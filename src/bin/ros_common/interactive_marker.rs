@@ -139,8 +139,8 @@ impl TargetHandleServer {
                 position: [msg.pose.position.x, msg.pose.position.y, msg.pose.position.z],
                 orientation: [o.x, o.y, o.z, o.w],
             };
-            let R_now = session.reference(t).orientation.R;
-            match self.state.on_feedback(now, &fb, &R_now) {
+            let r_now = session.reference(t).orientation.R;
+            match self.state.on_feedback(now, &fb, &r_now) {
                 Ok(Some(pose)) => self.move_to(&pose, session, t, duration(), refusals),
                 Ok(None) => {}
                 Err(e) => {
