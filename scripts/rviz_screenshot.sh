@@ -11,13 +11,17 @@
 #
 # Environment: TSC_SHOT_WAIT  seconds between start and screenshot (default 12)
 #              TSC_SHOT_SIZE  screen size (default 1280x800)
+#              TSC_SHOT_CMD   a shell command run on the launch's master after
+#                             TSC_SHOT_WAIT (e.g. a rostopic pub moving the
+#                             target handle); the screenshot follows
+#                             TSC_SHOT_AFTER seconds later (default 2)
 # Needs the extras of `scripts/install_ros_deps.sh --rviz` and, for launch
 # files starting the nodes, scripts/build_ros.sh. Runs its own master on a
 # free port and its own Xvfb, so it does not disturb a running ROS graph.
 set -euo pipefail
 
 if [ "$#" -lt 2 ]; then
-  sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 fi
 launch="$1"
@@ -97,6 +101,10 @@ if ! kill -0 "$launch_pid" 2> /dev/null; then
   echo "rviz_screenshot.sh: roslaunch exited early:" >&2
   tail -n 40 "$work/roslaunch.log" >&2
   exit 1
+fi
+if [ -n "${TSC_SHOT_CMD:-}" ]; then
+  bash -c "$TSC_SHOT_CMD"
+  sleep "${TSC_SHOT_AFTER:-2}"
 fi
 import -window root "$out"
 echo "rviz_screenshot.sh: saved $out"
