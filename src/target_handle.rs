@@ -31,8 +31,10 @@
 //! user) and the reference stays; the pose at `MOUSE_UP` becomes the
 //! target (one smooth move, not one restarted at every mouse event). A
 //! `POSE_UPDATE` outside a drag (a script, another client) is a target at
-//! once. A drag whose client went silent for [`DRAG_TIMEOUT`] s ends with
-//! its last pose. Times are seconds on one monotonic (wall) clock.
+//! once. A pose where the handle already stands asks for nothing (RViz
+//! sends one at each click, before `MOUSE_DOWN`; a click must not stop an
+//! exercise). A drag whose client went silent for [`DRAG_TIMEOUT`] s ends
+//! with its last pose. Times are seconds on one monotonic (wall) clock.
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
@@ -344,11 +346,13 @@ impl TargetHandle {
                 None
             }
         };
-        if let Some(p) = &target {
+        // A pose where the handle already is asks for nothing: RViz sends
+        // one at each click, before MOUSE_DOWN, and a click without a drag
+        // must not stop an exercise's reference.
+        let target = target.filter(|p| p.differs(&self.shown));
+        if target.is_some() {
             // The clients see the handle where it was put, at once.
-            if p.differs(&self.shown) {
-                self.next_pose = self.next_pose.min(now);
-            }
+            self.next_pose = self.next_pose.min(now);
         }
         Ok(target)
     }
@@ -512,6 +516,22 @@ mod tests {
         // The clients are sent the new pose at once.
         let [pose_update, _] = h.poll(1.6, || pose(0.12, 0.0, 0.0));
         assert_eq!(pose_update, Some(Publish::Pose(pose(0.12, 0.0, 0.0))));
+    }
+
+    #[test]
+    fn a_click_where_the_handle_stands_asks_for_nothing() {
+        let I = Matrix3::identity();
+        let mut h = TargetHandle::new(0.0, pose(0.1, 0.2, 0.3), 20.0).unwrap();
+        // RViz's click: POSE_UPDATE at the handle, MOUSE_DOWN, MOUSE_UP.
+        assert_eq!(h.on_feedback(1.0, &fb(event::POSE_UPDATE, [0.1, 0.2, 0.3]), &I), Ok(None));
+        assert_eq!(h.on_feedback(1.0, &fb(event::MOUSE_DOWN, [0.1, 0.2, 0.3]), &I), Ok(None));
+        assert_eq!(h.on_feedback(1.2, &fb(event::MOUSE_UP, [0.1, 0.2, 0.3]), &I), Ok(None));
+        // 1 mm away is a move.
+        assert!(h.on_feedback(2.0, &fb(event::POSE_UPDATE, [0.101, 0.2, 0.3]), &I).unwrap().is_some());
+        // So is a turn alone.
+        let mut turn = fb(event::POSE_UPDATE, [0.1, 0.2, 0.3]);
+        turn.orientation = [0.0, 0.0, 0.01, 1.0];
+        assert!(h.on_feedback(2.1, &turn, &I).unwrap().is_some());
     }
 
     #[test]
