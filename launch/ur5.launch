@@ -31,7 +31,9 @@
   (~exercise, ~controller, ~sim, ~mode), always as strings. While it runs,
   rosparam set /controller_node/NAME VALUE changes the controller (NAME as
   the runner's set names: controller, kx, dx, kq, ...), and a
-  geometry_msgs/PoseStamped on /controller_node/target moves the reference.
+  geometry_msgs/PoseStamped on /controller_node/target moves the reference,
+  as does dragging the target handle in RViz (an interactive marker on
+  /controller_node/target_handle; release it to move).
 -->
 <launch>
   <arg name="exercise" default="2.1"/>
