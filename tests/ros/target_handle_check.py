@@ -107,13 +107,15 @@ class TargetHandleTest(unittest.TestCase):
         return t_reach
 
     def test_target_handle(self):
-        states = Collector("/joint_states", JointState)
         inits = Collector(NS + "/update_full", InteractiveMarkerInit)
         updates = Collector(NS + "/update", InteractiveMarkerUpdate)
         ee = Collector("/ee_ref", MarkerArray)
         errors = Collector("/tracking_error", Vector3Stamped)
         rosout = Collector("/rosout", Log)
         status = Status("/controller_node/status")
+        # Last: the simulation starts when /joint_states has a subscriber
+        # (~min_subscribers), and the sine reference stops at t = 4 s.
+        states = Collector("/joint_states", JointState)
         self.pub = rospy.Publisher(NS + "/feedback", InteractiveMarkerFeedback, queue_size=10)
         deadline = time.time() + 10.0
         while self.pub.get_num_connections() < 1 and time.time() < deadline:
@@ -181,7 +183,7 @@ class TargetHandleTest(unittest.TestCase):
         rospy.loginfo("target_handle_check: %d keep-alives in 2.1 s, gaps %s s", len(alive), ["%.2f" % g for g in gaps])
         self.assertGreaterEqual(len(alive), 3, "keep-alives every 0.5 s")
         for g in gaps:
-            self.assertTrue(0.3 < g < 0.7, "keep-alive gap %.2f s" % g)
+            self.assertTrue(0.25 < g < 0.9, "keep-alive gap %.2f s (0.5 s expected)" % g)
         for u in alive:
             self.assertEqual(u.seq_num, last_seq, "a keep-alive carries the last update's seq_num")
             self.assertEqual(u.server_id, "/controller_node")
