@@ -56,6 +56,19 @@ def dist(a, b):
     return norm([x - y for x, y in zip(a, b)])
 
 
+def to_path(h, path):
+    """Distance from h to the polyline through `path` (the markers come at
+    30 Hz, up to 3 cm apart on the 2.1 sine)."""
+    best = float("inf")
+    for a, b in zip(path, path[1:]):
+        ab = [y - x for x, y in zip(a, b)]
+        ah = [y - x for x, y in zip(a, h)]
+        L = sum(x * x for x in ab)
+        s = 0.0 if L == 0.0 else max(0.0, min(1.0, sum(x * y for x, y in zip(ab, ah)) / L))
+        best = min(best, dist(h, [x + s * y for x, y in zip(a, ab)]))
+    return best
+
+
 def moves_logged(logs):
     """Times t of the node's `t = T s: target handle: moving to` lines."""
     out = []
@@ -149,10 +162,10 @@ class TargetHandleTest(unittest.TestCase):
         path = [p for t, p in desired(ee.snapshot())]
         handle_path = [pos(u.poses[0].pose) for u in poses]
         spread = max(dist(p, handle_path[0]) for p in handle_path)
-        off = max(min(dist(h, p) for p in path) for h in handle_path[2:-2])
+        off = max(to_path(h, path) for h in handle_path[2:-2])
         rospy.loginfo("target_handle_check: %d pose updates spread over %.1f mm, at most %.2f mm from /ee_ref's desired path", len(poses), spread * 1e3, off * 1e3)
         self.assertGreater(spread, 0.01, "the handle moves with the reference")
-        self.assertLess(off, 0.01, "the handle is at the desired position")
+        self.assertLess(off, 0.005, "the handle is on the desired path")
 
         # A POSE_UPDATE 10 cm above where the handle is now.
         now = inits.snapshot()[-1].markers[0]
