@@ -102,16 +102,18 @@ class TargetHandleTest(unittest.TestCase):
         t_reach = next(t for t, p in path if dist(p, goal) < 1e-9)
         d = [dist(p, goal) for t, p in path]
         steps = [norm([x - y for x, y in zip(a[1], b[1])]) for a, b in zip(path, path[1:])]
-        rospy.loginfo("target_handle_check: %s: from %.3f m away at t = %.3f s to the goal at t = %.3f s; largest step %.2f mm, %d samples",
-                      label, d[0], t_move, t_reach, max(steps) * 1e3, len(path))
+        speeds = [s / max(b[0] - a[0], 1e-9) for s, a, b in zip(steps, path, path[1:])]
+        rospy.loginfo("target_handle_check: %s: from %.3f m away at t = %.3f s to the goal at t = %.3f s; largest step %.2f mm, top speed %.3f m/s, %d samples",
+                      label, d[0], t_move, t_reach, max(steps) * 1e3, max(speeds), len(path))
         self.assertGreater(d[0], 0.09, "%s: the goal is about 10 cm from where the move starts" % label)
         self.assertGreater(t_reach - t_move, 0.8 * DURATION, "%s: the move takes about ~target_duration" % label)
         self.assertLess(t_reach - t_move, DURATION + 0.1, "%s: and no longer" % label)
         for a, b in zip(d, d[1:]):
             self.assertLessEqual(b, a + 1e-12, "%s: the distance to the goal never grows" % label)
-        # Peak speed of a 10 cm minimum-jerk move over 1 s: 0.1875 m/s; the
-        # markers come at 30 Hz: about 6 mm apart at most.
-        self.assertLess(max(steps), 0.012, "%s: no jump in the desired position" % label)
+        # Peak speed of a 10 cm minimum-jerk move over 1 s: 0.1875 m/s (the
+        # markers come at 30 Hz, about 6 mm apart; a jump is a step between
+        # two of them far faster than that).
+        self.assertLess(max(speeds), 0.22, "%s: no jump in the desired position" % label)
         settle = errors.wait_until(lambda m: bool(m) and m[-1].header.stamp.to_sec() >= t_move + DURATION + 0.5, 10.0)
         late = [norm((e.vector.x, e.vector.y, e.vector.z)) for e in settle if e.header.stamp.to_sec() >= t_move + DURATION]
         self.assertTrue(late, "%s: tracking errors after the move" % label)
