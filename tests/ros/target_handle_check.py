@@ -100,6 +100,8 @@ class TargetHandleTest(unittest.TestCase):
         self.assertTrue(reached(arrays), "%s: the desired position did not reach the goal" % label)
         path = [(t, p) for t, p in desired(arrays) if t >= t_move]
         t_reach = next(t for t, p in path if dist(p, goal) < 1e-9)
+        on_the_way = [t for t, p in path if t < t_reach]
+        self.assertGreater(len(on_the_way), 10, "%s: the desired position passes through several /ee_ref samples on its way (a jump does not); it reached the goal at t = %.3f s, %.3f s after the move began" % (label, t_reach, t_reach - t_move))
         d = [dist(p, goal) for t, p in path]
         steps = [norm([x - y for x, y in zip(a[1], b[1])]) for a, b in zip(path, path[1:])]
         speeds = [s / max(b[0] - a[0], 1e-9) for s, a, b in zip(steps, path, path[1:])]
