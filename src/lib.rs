@@ -46,6 +46,8 @@
 //!   `ros::controller_node` (and `controller_node::run_with` for a law of
 //!   your own), their TCPROS lane. Without the feature the library has no
 //!   ROS dependency.
+//! * [`target_handle`] — the RViz target handle (interactive marker) as
+//!   plain data: its look, its pose, the server's protocol state.
 //!
 //! ## Dynamics
 //!
@@ -149,6 +151,7 @@ pub mod orientation;
 pub mod ros;
 pub mod reconfigure;
 pub mod sim;
+pub mod target_handle;
 pub mod tcpros_wire;
 pub mod trajectory;
 

@@ -1,7 +1,7 @@
 //! The nodes' live parameters as dynamic_reconfigure shows them, and the
 //! private ROS parameters kept in step with what is in force. Plain Rust:
 //! the nodes turn these into dynamic_reconfigure's messages
-//! (`src/bin/ros_common/dynamic_reconfigure.rs`).
+//! (`src/ros/dynamic_reconfigure.rs`).
 //!
 //! * [`ParamSpec`] / [`ParamValue`] — one dynamic_reconfigure parameter
 //!   (type, min, max, default, description, the enum choices) and a value;

@@ -23,6 +23,10 @@
 //!   moves the reference there smoothly (minimum jerk over
 //!   `~target_duration` s, 2); a zero quaternion keeps the desired
 //!   orientation;
+//! * serves the target handle, an interactive marker for RViz on
+//!   `~target_handle/{update_full,update,feedback}`: dragging it (released,
+//!   or a POSE_UPDATE feedback) moves the reference like `~target`
+//!   (`ros::interactive_marker`);
 //! * publishes `~status` (std_msgs/String, latched, JSON): the event
 //!   (`started`, `reconfigured`, `refused`), the time, the running law and
 //!   the configuration in force.
@@ -110,6 +114,7 @@ use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use super::dynamic_reconfigure::{settings_part, ControllerSettings};
+use super::interactive_marker::TargetHandleServer;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
 use crate::tcpros_wire::{check_joint_state, check_pose_stamped};
@@ -495,6 +500,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     // Read in this thread, each message checked before it is decoded.
     let mut states = DirectSubscriber::<JointState>::new("/joint_states", check_joint_state)?;
     let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
+    let mut handle = TargetHandleServer::new(NODE, &ep.session, ep.time())?;
     let spin = option_spin(&reconf.params, NODE);
     let origin = Instant::now();
     // Waits no longer than the watchdog's resolution needs.
@@ -536,6 +542,8 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             let (t, d) = (ep.time(), reconf.target_duration());
             handle_target(&msg, &mut ep.session, t, d, &mut out.health);
         }
+        let t = ep.time();
+        handle.spin(&mut ep.session, t, || reconf.target_duration(), &mut out.health.inputs);
         if let Some(config) = reconf.poll(&mut out, ep.time(), &ep.session) {
             let r = match law.build(&ep.session.model, &config) {
                 Ok(None) => ep.reconfigure(config),
@@ -587,6 +595,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
     let mut wrench = WrenchInput::new(NODE, max_wrench)?;
     let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
+    let mut handle = TargetHandleServer::new(NODE, &exp.session, exp.state.t)?;
 
     let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
     if joint_states.subscriber_count() < min_subscribers {
@@ -617,6 +626,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             let d = reconf.target_duration();
             handle_target(&m, &mut exp.session, t, d, &mut out.health);
         }
+        handle.spin(&mut exp.session, t, || reconf.target_duration(), &mut out.health.inputs);
         if let Some(f) = wrench.take(&mut out.health.inputs) {
             match exp.sim.set_constant_force(f) {
                 Ok(()) => {

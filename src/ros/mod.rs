@@ -21,6 +21,7 @@
 pub mod controller_node;
 pub mod sim_node;
 pub mod dynamic_reconfigure;
+pub mod interactive_marker;
 pub mod tcpros;
 
 use std::collections::BTreeMap;
