@@ -67,7 +67,7 @@
 //!
 //! The arm (private parameters, defaults from `~exercise`'s preset if
 //! given): `~q0` (default the lab's 0,-1,1,0.5,0,0.5), `~dt`,
-//! `~ext_force` [3], `~ext_force_start`, `~torque_limits`, `~frame`,
+//! `~ext_force` (3 numbers), `~ext_force_start`, `~torque_limits`, `~frame`,
 //! `~kp`, `~kd` (impedance gains: one value or one per joint; zero by
 //! default, i.e. pure torque), `~lock_joints` (movable joints of the URDF
 //! held fixed at zero, comma separated: the Panda's fingers; default the
