@@ -26,6 +26,8 @@ core=(
   # dynamic_reconfigure: the messages the nodes' servers are built from, and
   # the reference client (dynparam, dynamic_reconfigure.client) the tests use
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  # `dynparam list` (it finds the servers through rosservice)
+  python3-rosservice
 )
 rviz_extras=(
   rviz joint-state-publisher-gui

@@ -5,7 +5,7 @@ Debian's `dynparam` and `dynamic_reconfigure.client` (not a client of ours).
 Exercise 1.4 (cartesian_pd, Kx = 1000) runs in lockstep at a quarter of real
 time.
 
-1. `dynparam get /controller_node` lists every parameter (the law, the gains
+1. `dynparam list` names both nodes; `dynparam get /controller_node` lists every parameter (the law, the gains
    per axis and per joint, rho, the switches) with 1.4's values, and
    `rosparam get` shows them too (a fresh node writes its values in force).
 2. `dynparam set` of Kx (500 on every axis): the RMS tracking error grows
@@ -78,7 +78,10 @@ class DynparamTest(unittest.TestCase):
         status = Status(NODE + "/status")
         self.assertIsNotNone(status.wait(lambda e: e["event"] == "started", 20.0), "no `started` on ~status")
 
-        # 1. Every parameter, with the preset's values.
+        # 1. Both nodes are servers; every parameter, with the preset's values.
+        code, out = dynparam("list")
+        self.assertEqual(code, 0, out)
+        self.assertEqual(sorted(out.split()), ["/controller_node", "/sim_node"], out)
         code, out = dynparam("get", NODE)
         self.assertEqual(code, 0, out)
         got = ast.literal_eval(out.strip().splitlines()[-1])

@@ -8,10 +8,13 @@ it acts (the first /arrow) the deflection z - z0 follows the offline 2.3
 run's (the same force from step 1000) to 1 % of its peak. A magnitude of
 1000 N (above ~max_wrench, 500) is refused with the force kept (the reply
 says 200). `force_on false` ends it: the arrow is cleared and the arm
-comes back to within 2 mm of p0 in 1.5 s.
+comes back to within 2 mm of p0 in 1.5 s. Then, on controller_node (which
+shows 2.3's law, cartesian_id_simplified, in its params as its own
+write), `rosparam set exercise 3.1` brings 3.1's law, pd_6d.
 """
 import ast
 import subprocess
+import time
 import unittest
 
 import rospy
@@ -95,6 +98,21 @@ class DynparamForceTest(unittest.TestCase):
         self.assertEqual(cfg["force_magnitude"], 200.0, "off keeps the magnitude")
         self.assertLess(back, 0.002, "with the force off the arm comes back to p0")
         self.assertIsNotNone(refusals, "the refused magnitude is in sim_node's ~status params_refused")
+
+        # controller_node shows 2.3's law in its params; those are its own
+        # writes, not settings: a new exercise brings its own law.
+        ctrl = "/controller_node"
+        self.assertEqual(rospy.get_param(ctrl + "/controller"), "cartesian_id_simplified")
+        cstatus = Status(ctrl + "/status")
+        rospy.set_param(ctrl + "/exercise", "3.1")
+        e = cstatus.wait(lambda e: e["event"] == "reconfigured" and e["exercise"] == "3.1", 10.0)
+        self.assertIsNotNone(e, "no switch to 3.1")
+        self.assertEqual(e["controller"], "pd_6d", "3.1's law, not the written cartesian_id_simplified")
+        deadline = time.time() + 5.0
+        while rospy.get_param(ctrl + "/controller") != "pd_6d" and time.time() < deadline:
+            time.sleep(0.05)
+        self.assertEqual(rospy.get_param(ctrl + "/controller"), "pd_6d")
+        self.assertEqual(Client(ctrl, timeout=10).get_configuration(timeout=5)["controller"], "pd_6d")
 
 
 if __name__ == "__main__":
