@@ -12,7 +12,10 @@ a tick of the arm's motion does. The switch 1.6 -> 1.7 and back is done by
 (dynamic_reconfigure.client, then dynparam). For each switch the largest
 change of /command's effort between two ticks around it is measured: the
 dynamic_reconfigure switches' is no larger than twice the rosparam
-switches' + 1e-6 N*m, and under 1e-3 of the torque held. A switch that
+switches' + 1e-6 N*m, under 1e-3 of the torque held, and no more than
+twice the largest change between two of the 25 ticks before the switch
+(the rosparam switches come first, while the arm still settles, so the
+last bound is the one that does not depend on the order). A switch that
 re-started the reference, lost a tick or ran a law on a stale state would
 show as a jump of the torque's own size.
 """
@@ -54,9 +57,13 @@ class DynparamSwitchTest(unittest.TestCase):
             for m in msgs:
                 if m._connection_header.get("callerid") == NODE:
                     tau[stamp_step(m.header.stamp)] = list(m.effort)
+            def change(k):
+                return max(abs(a - b) for a, b in zip(tau[k], tau[k - 1]))
             ks = [k for k in range(k_s - 2, k_s + 5) if k in tau and k - 1 in tau]
             self.assertGreaterEqual(len(ks), 5, "commands missing around the switch at step %d" % k_s)
-            return max(max(abs(a - b) for a, b in zip(tau[k], tau[k - 1])) for k in ks), max(abs(x) for x in tau[k_s])
+            before = [k for k in range(k_s - 30, k_s - 5) if k in tau and k - 1 in tau]
+            self.assertGreaterEqual(len(before), 20, "commands missing before the switch at step %d" % k_s)
+            return max(change(k) for k in ks), max(abs(x) for x in tau[k_s]), max(change(k) for k in before)
 
         def by_rosparam(law):
             n = len(status.events)
@@ -83,15 +90,17 @@ class DynparamSwitchTest(unittest.TestCase):
             t = switch(law)
             jumps.setdefault(how, []).append((t, law) + jump(t))
             at_sim_time(t + 0.2)
-        j_ros = max(j for _, _, j, _ in jumps["rosparam"])
-        j_dyn = max(j for _, _, j, _ in jumps["dynamic_reconfigure"])
-        tau = max(x for v in jumps.values() for _, _, _, x in v)
+        j_ros = max(j for _, _, j, _, _ in jumps["rosparam"])
+        j_dyn = max(j for _, _, j, _, _ in jumps["dynamic_reconfigure"])
+        tau = max(x for v in jumps.values() for _, _, _, x, _ in v)
         for how, v in jumps.items():
-            for t, law, j, _ in v:
-                rospy.loginfo("dynparam_switch_check: %s -> %s at t = %.3f s: largest torque change between two ticks %.3g N*m",
-                              how, law, t, j)
+            for t, law, j, _, b in v:
+                rospy.loginfo("dynparam_switch_check: %s -> %s at t = %.3f s: largest torque change between two ticks %.3g N*m "
+                              "(the 25 ticks before it: %.3g N*m)", how, law, t, j, b)
+                if how == "dynamic_reconfigure":
+                    self.assertLess(j, 2.0 * b + 1e-9, "%s: the switch changes the torque no more than the ticks before it" % law)
         rospy.loginfo("dynparam_switch_check: |tau| at the switches up to %.2f N*m", tau)
-        self.assertEqual([law for _, law, _, _ in jumps["dynamic_reconfigure"]], ["cartesian_pd_feedforward", "cartesian_pd_gravity"])
+        self.assertEqual([law for _, law, _, _, _ in jumps["dynamic_reconfigure"]], ["cartesian_pd_feedforward", "cartesian_pd_gravity"])
         self.assertGreater(tau, 1.0, "the arm is held against gravity")
         self.assertLess(j_dyn, 2.0 * j_ros + 1e-6, "a dynamic_reconfigure switch is no rougher than a rosparam one")
         self.assertLess(j_dyn, 1e-3 * tau, "a dynamic_reconfigure switch between laws of equal torque does not jump")
