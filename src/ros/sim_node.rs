@@ -19,6 +19,10 @@
 //!   replacing the force of the parameters;
 //! * draws the external force on `/arrow` (visualization_msgs/MarkerArray,
 //!   frame `world`) at `~display_rate`, and clears it when the force ends.
+//! * serves the external force by dynamic_reconfigure (`dynparam set
+//!   /sim_node ...`): `force_on`, `force_magnitude` (N, up to
+//!   `~max_wrench`), `force_direction_x/y/z` (world); a set acts from that
+//!   step on, as a `/wrench` does (`ros::dynamic_reconfigure`).
 //!
 //! Modes (`~mode`):
 //!
@@ -81,6 +85,7 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use super::dynamic_reconfigure::ForceSettings;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
 use crate::tcpros_wire::check_joint_state;
@@ -215,6 +220,8 @@ struct Sim {
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     wrench: WrenchInput,
+    /// The force as a dynamic_reconfigure server (`ros::dynamic_reconfigure`).
+    force: ForceSettings,
     bench: Option<Bench>,
     status: rosrust::Publisher<StringMsg>,
     periodic: Every,
@@ -263,15 +270,31 @@ impl Sim {
         self.arrow.update(stamp, &force, || sim.frame_position(model, q).ok());
     }
 
-    /// A force from `/wrench`, if one arrived.
+    /// A force from `/wrench`, if one arrived, or from dynamic_reconfigure.
     fn take_wrench(&mut self) {
         if let Some(f) = self.wrench.take(&mut self.health.inputs) {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
+                    self.force.follow(f);
                 }
                 Err(e) => {
                     rosrust::ros_warn!("{}: /wrench refused: {}", NODE, e);
+                }
+            }
+        }
+        let (force, refused) = self.force.poll();
+        for r in refused {
+            rosrust::ros_err!("{}: {}; the force stays", NODE, r);
+            self.health.params_refused.push(r);
+        }
+        if let Some(f) = force {
+            match self.sim.set_constant_force(f) {
+                Ok(()) => {
+                    rosrust::ros_info!("{}: external force {:?} N from dynamic_reconfigure at t = {:.3} s", NODE, f, self.state.t);
+                }
+                Err(e) => {
+                    rosrust::ros_warn!("{}: force refused: {}", NODE, e);
                 }
             }
         }
@@ -625,6 +648,7 @@ fn run() -> Result<(), String> {
         clock_pub,
         arrow,
         wrench,
+        force: ForceSettings::new(NODE, setup.sim.ext_force, opts.max_wrench)?,
         bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
         status,
         periodic: Every::hz(1.0 / opts.status_period),
