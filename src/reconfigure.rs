@@ -574,9 +574,14 @@ impl ParamSync {
             seen: BTreeMap::new(),
             written: BTreeMap::new(),
         };
-        // The bare preset may not fit the model (another arm's q0); the
-        // node reports that when it checks the first configuration.
-        s.config = s.build_unchecked(&BTreeMap::new()).map_err(|(n, e)| Error::Config(format!("`{n}`: {e}")))?;
+        // The bare preset may not fit the model (another arm's q0, so the
+        // node's defaults cannot be checked with it either): then it stays
+        // as it is until the node's `exercise` (applied first by
+        // `ParamSync::start`) gives one that fits; the node reports a
+        // first configuration that does not build.
+        if let Ok(config) = s.build_unchecked(&BTreeMap::new()) {
+            s.config = config;
+        }
         Ok(s)
     }
 
@@ -940,6 +945,43 @@ mod tests {
         assert_eq!(v["kq_elbow_joint"], d(20.0));
         assert_eq!(v["kq_wrist_1_joint"], d(50.0));
         assert_eq!(v["controller"], ParamValue::Str("pd_6d".into()));
+    }
+
+    #[test]
+    fn on_another_arm_the_nodes_exercise_gives_the_first_configuration() {
+        // A 7-joint chain with a preset of its own, in a file; the node's
+        // default exercise (2.1) is the UR5's, with six joints.
+        let mut urdf = String::from("<robot name='chain7'><link name='base'/>");
+        for i in 1..=7 {
+            let parent = if i == 1 { "base".to_string() } else { format!("l{}", i - 1) };
+            let axis = if i % 2 == 0 { "0 1 0" } else { "0 0 1" };
+            urdf += &format!(
+                "<link name='l{i}'><inertial><mass value='1'/><inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>\
+                 <joint name='j{i}' type='revolute'><parent link='{parent}'/><child link='l{i}'/><origin xyz='0 0 0.1'/><axis xyz='{axis}'/>\
+                 <limit effort='100' velocity='2' lower='-3' upper='3'/></joint>"
+            );
+        }
+        urdf += "</robot>";
+        let model = Model::from_urdf_str(&urdf).unwrap();
+        let dir = std::env::temp_dir().join(format!("tsc_paramsync_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let yaml = dir.join("chain7.yaml");
+        std::fs::write(
+            &yaml,
+            "exercise: chain7-2.1\ntitle: chain\nframe: l7\ncontroller:\n  kind: cartesian_id\n  gains: { kx: [100, 100, 100], dx: [20, 20, 20], kq: [1], dq: [0.1] }\nposition: { type: sine }\nq0: [0, 0.3, 0, 0.3, 0, 0.3, 0]\nduration: 1.0\n",
+        )
+        .unwrap();
+        let defaults = [("torque_limits".to_string(), "urdf".to_string())].into();
+        let mut sync = ParamSync::new("2.1", &model, defaults).unwrap();
+        let params: BTreeMap<String, ParamRead> = [("exercise", yaml.to_str().unwrap()), ("dx", "30")].iter().map(|(k, v)| (k.to_string(), Ok(v.to_string()))).collect();
+        let applied = sync.start(&params);
+        std::fs::remove_dir_all(&dir).ok();
+        assert!(applied.refused.is_empty(), "{:?}", applied.refused);
+        assert_eq!((applied.config.q0.len(), applied.config.frame.as_str(), applied.config.controller.gains.dx), (7, "l7", [30.0; 3]));
+        assert_eq!(applied.config.limits, ExperimentConfig::preset("2.1").map(|mut c| {
+            c.set("torque_limits=urdf").unwrap();
+            c.limits
+        }).unwrap());
     }
 
     #[test]

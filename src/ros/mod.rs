@@ -131,31 +131,6 @@ pub fn delete_all(stamp: rosrust::Time) -> MarkerArray {
     MarkerArray { markers: vec![m] }
 }
 
-/// A parameter value as the text a setting takes: numbers in shortest
-/// round-trip form, lists comma separated, booleans `true`/`false`.
-/// None for nested values (dictionaries, lists of lists).
-pub fn value_text(v: &serde_json::Value) -> Option<String> {
-    use serde_json::Value;
-    match v {
-        Value::String(s) => Some(s.clone()),
-        Value::Bool(b) => Some(b.to_string()),
-        Value::Number(n) => Some(n.to_string()),
-        Value::Array(items) => {
-            let parts: Option<Vec<String>> = items
-                .iter()
-                .map(|x| match x {
-                    Value::Number(n) => Some(n.to_string()),
-                    Value::String(s) => Some(s.clone()),
-                    Value::Bool(b) => Some(b.to_string()),
-                    _ => None,
-                })
-                .collect();
-            parts.map(|p| p.join(","))
-        }
-        Value::Null | Value::Object(_) => None,
-    }
-}
-
 /// The node's private parameters as text, by name (from the parameter
 /// cache, which the master keeps current, so this is cheap to poll). A
 /// value that cannot be a setting (a dictionary) maps to an error text.
@@ -172,7 +147,7 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
     Ok(map
         .into_iter()
         .map(|(k, v)| {
-            let text = value_text(&v).ok_or_else(|| match v {
+            let text = crate::reconfigure::param_text(&v).ok_or_else(|| match v {
                 // An XML-RPC double NaN or Inf (`rosparam set ... .nan`) reads as null.
                 serde_json::Value::Null => "not a finite number (NaN, Inf or empty)".to_string(),
                 _ => format!("{v} is not a number, list, boolean or string"),
