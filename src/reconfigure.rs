@@ -634,15 +634,24 @@ impl ParamSync {
     /// then stay across a later exercise change).
     pub fn start(&mut self, params: &BTreeMap<String, ParamRead>) -> Applied {
         let mut refused = Vec::new();
+        // The exercise alone may not fit the model (a preset of another
+        // arm, with q0 and frame among the params): then it goes with them.
+        let mut exercise_later = None;
         if let Some(e) = params.get("exercise") {
-            refused.extend(self.apply(&[("exercise".to_string(), e.clone())]).refused);
+            let mut alone = self.clone();
+            if alone.apply(&[("exercise".to_string(), e.clone())]).refused.is_empty() {
+                *self = alone;
+            } else {
+                exercise_later = Some(("exercise".to_string(), e.clone()));
+            }
         }
         for (name, value) in param_values(&self.config, self.model.nv) {
             if let Some(text) = param_text(&value) {
                 self.written.insert(name.to_string(), text);
             }
         }
-        let changes: Vec<(String, ParamRead)> = self.changed(params).into_iter().filter(|(n, _)| n != "exercise").collect();
+        let mut changes: Vec<(String, ParamRead)> = exercise_later.into_iter().collect();
+        changes.extend(self.changed(params).into_iter().filter(|(n, _)| n != "exercise"));
         let mut applied = self.apply(&changes);
         refused.append(&mut applied.refused);
         applied.refused = refused;
@@ -673,14 +682,41 @@ impl ParamSync {
         out
     }
 
-    /// Takes the settings `changes` one by one (`exercise` first): each is
-    /// kept if the configuration builds with it, else refused by name. An
-    /// empty value drops the setting (the preset's value is back).
+    /// Takes the settings `changes`: all of them if the configuration
+    /// builds with them together, else one by one (`exercise` first, then
+    /// `q0`), each kept if the configuration builds with it and refused by
+    /// name if not. An empty value drops the setting (the preset's value is
+    /// back).
     pub fn apply(&mut self, changes: &[(String, ParamRead)]) -> Applied {
         self.previous = Some((self.overrides.clone(), self.config.clone()));
+        // All at once first: settings that only fit together (another arm's
+        // exercise, q0 and frame) are taken together.
+        let mut all = self.overrides.clone();
+        let mut readable = true;
+        for (name, value) in changes {
+            match value {
+                Ok(v) if v.trim().is_empty() => {
+                    all.remove(name);
+                }
+                Ok(v) => {
+                    all.insert(name.clone(), v.trim().to_string());
+                }
+                Err(_) => readable = false,
+            }
+        }
+        if readable {
+            if let Ok(config) = self.build(&all) {
+                self.overrides = all;
+                self.config = config;
+                return Applied { config: self.config.clone(), refused: Vec::new() };
+            }
+        }
+        // Then one by one, each refused by name if the configuration does
+        // not build with it: the exercise, q0, the others by name.
         let mut refused = Vec::new();
         let mut ordered: Vec<&(String, ParamRead)> = changes.iter().filter(|(n, _)| n == "exercise").collect();
-        ordered.extend(changes.iter().filter(|(n, _)| n != "exercise"));
+        ordered.extend(changes.iter().filter(|(n, _)| n == "q0"));
+        ordered.extend(changes.iter().filter(|(n, _)| n != "exercise" && n != "q0"));
         for (name, value) in ordered {
             let value = match value {
                 Ok(v) => v.trim(),
@@ -978,6 +1014,20 @@ mod tests {
         std::fs::remove_dir_all(&dir).ok();
         assert!(applied.refused.is_empty(), "{:?}", applied.refused);
         assert_eq!((applied.config.q0.len(), applied.config.frame.as_str(), applied.config.controller.gains.dx), (7, "l7", [30.0; 3]));
+        // The UR5's exercise with this arm's q0 and frame: they fit only
+        // together, and are taken together.
+        let mut sync = ParamSync::new("2.1", &model, BTreeMap::new()).unwrap();
+        let params: BTreeMap<String, ParamRead> =
+            [("exercise", "2.1"), ("q0", "0,0.3,0,0.3,0,0.3,0"), ("frame", "l7"), ("kq", "1,2,3,4,5,6,7")].iter().map(|(k, v)| (k.to_string(), Ok(v.to_string()))).collect();
+        let both = sync.start(&params);
+        assert!(both.refused.is_empty(), "{:?}", both.refused);
+        assert_eq!((both.config.q0.len(), both.config.frame.as_str(), both.config.controller.gains.kq.len()), (7, "l7", 7));
+        // One bad setting among them is refused by name, the rest taken.
+        let bad: Vec<(String, ParamRead)> = vec![("dx".into(), Ok("-1".into())), ("kx".into(), Ok("321".into()))];
+        let a = sync.apply(&bad);
+        assert_eq!(a.refused.len(), 1, "{:?}", a.refused);
+        assert!(a.refused[0].contains("`dx`"), "{:?}", a.refused);
+        assert_eq!(a.config.controller.gains.kx, [321.0; 3]);
         assert_eq!(applied.config.limits, ExperimentConfig::preset("2.1").map(|mut c| {
             c.set("torque_limits=urdf").unwrap();
             c.limits
