@@ -13,7 +13,7 @@
     roslaunch task_space_control panda.launch exercise:=1.5 sim:=in_process rviz:=false
 
   Arguments
-    exercise          a Panda preset: 1.5, 2.1 or 3.1 (config/exercises/panda/)
+    exercise          a Panda preset: 1.5, 2.1, 3.1 or 3.6 (config/exercises/panda/)
     controller        the controller to use; empty: the exercise's own
     sim               standalone (sim_node + controller_node) or in_process
                       (controller_node simulates the arm itself)
