@@ -24,7 +24,7 @@ from geometry_msgs.msg import Vector3Stamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
-from tsc_rostest import Collector, Status, offline_run, stamp_step
+from tsc_rostest import Collector, Status, deflection_vs_offline, stamp_step
 
 NODE = "/sim_node"
 DYNPARAM = ["/usr/bin/python3", "/usr/lib/dynamic_reconfigure/dynparam"]
@@ -68,16 +68,7 @@ class DynparamForceTest(unittest.TestCase):
 
         msgs = errors.wait_until(lambda m: bool(m) and stamp_step(m[-1].header.stamp) >= k0 + SPAN, 30.0)
         ros = {stamp_step(e.header.stamp): -e.vector.z for e in msgs}
-        log = offline_run("2.3", ["duration=%r" % ((1000 + SPAN + 1) * 1e-3)])
-        off = [z - zd for z, zd in zip(log["z"], log["z_des"])]
-        peak = max(abs(x) for x in off[1000:])
-        worst, compared = 0.0, 0
-        for k, dz in ros.items():
-            j = k - k0
-            if 0 <= j <= SPAN:
-                worst = max(worst, abs(dz - off[1000 + j]))
-                compared += 1
-        final = ros[max(k for k in ros if k - k0 <= SPAN)]
+        worst, compared, final, off_end, peak = deflection_vs_offline(ros, k0, SPAN)
 
         code, out = dynparam("set", NODE, "force_on", "false")
         self.assertEqual(code, 0, out)
@@ -89,7 +80,7 @@ class DynparamForceTest(unittest.TestCase):
         cfg = client.get_configuration(timeout=5)
         rospy.loginfo("dynparam_force_check: force on from step %d (t = %.3f s); deflection after %.1f s: ROS %.2f mm, offline %.2f mm; "
                       "worst difference %.3g m over %d samples; off at step %d, |e_z| %.3f mm 1.5 s later",
-                      k0, k0 * 1e-3, SPAN * 1e-3, final * 1e3, off[1000 + SPAN] * 1e3, worst, compared, k_off, back * 1e3)
+                      k0, k0 * 1e-3, SPAN * 1e-3, final * 1e3, off_end * 1e3, worst, compared, k_off, back * 1e3)
         self.assertGreater(k0, 1000)
         self.assertGreater(compared, 50)
         self.assertGreater(final, 0.01, "200 N up lifts the end effector")

@@ -193,6 +193,24 @@ def offline_example(example, args=()):
         shutil.rmtree(out, ignore_errors=True)
 
 
+def deflection_vs_offline(ros, k0, span, sets=()):
+    """The z deflection of a ROS run of 2.3 (`ros`: step -> -e_z, the force
+    from step k0 on) against the offline 2.3, whose force starts at step
+    1000, over `span` steps: (worst difference, samples compared, the ROS
+    deflection at the end, the offline one there, the offline peak)."""
+    log = offline_run("2.3", ["duration=%r" % ((1000 + span + 1) * 1e-3)] + list(sets))
+    off = [z - zd for z, zd in zip(log["z"], log["z_des"])]
+    peak = max(abs(x) for x in off[1000:])
+    worst, compared = 0.0, 0
+    for k, dz in ros.items():
+        j = k - k0
+        if 0 <= j <= span:
+            worst = max(worst, abs(dz - off[1000 + j]))
+            compared += 1
+    final = ros[max(k for k in ros if k - k0 <= span)]
+    return worst, compared, final, off[1000 + span], peak
+
+
 def read_log(path):
     """A log.csv as {column: [float, ...]}."""
     with open(path) as f:

@@ -17,7 +17,7 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
-from tsc_rostest import Collector, offline_run, stamp_step
+from tsc_rostest import Collector, deflection_vs_offline, stamp_step
 
 SPAN = 1500  # steps compared after the force starts
 
@@ -46,23 +46,13 @@ class WrenchTest(unittest.TestCase):
         msgs = errors.wait_until(lambda m: bool(m) and stamp_step(m[-1].header.stamp) >= k0 + SPAN, 30.0)
         ros = {stamp_step(e.header.stamp): -e.vector.z for e in msgs}
 
-        log = offline_run("2.3", ["duration=%r" % ((1000 + SPAN + 1) * 1e-3)])
-        off = [z - zd for z, zd in zip(log["z"], log["z_des"])]
-        peak = max(abs(x) for x in off[1000:])
-        worst = 0.0
-        compared = 0
-        for k, dz in ros.items():
-            j = k - k0
-            if 0 <= j <= SPAN:
-                worst = max(worst, abs(dz - off[1000 + j]))
-                compared += 1
-        final = ros[max(k for k in ros if k - k0 <= SPAN)]
+        worst, compared, final, off_end, peak = deflection_vs_offline(ros, k0, SPAN)
         rospy.loginfo("wrench_check: force from step %d (t = %.3f s); deflection after %.1f s: ROS %.2f mm, "
                       "offline %.2f mm; worst difference %.3g m over %d samples", k0, k0 * 1e-3, SPAN * 1e-3,
-                      final * 1e3, off[1000 + SPAN] * 1e3, worst, compared)
+                      final * 1e3, off_end * 1e3, worst, compared)
         self.assertGreater(compared, 50)
         self.assertGreater(final, 0.01, "200 N up lifts the end effector")
-        self.assertGreater(off[1000 + SPAN], 0.01)
+        self.assertGreater(off_end, 0.01)
         self.assertLess(worst, 0.01 * peak, "ROS and offline deflections differ by more than 1 % of the peak")
 
 
