@@ -35,7 +35,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Result};
 use crate::experiment::{ControlSession, ExperimentConfig};
-use crate::sim::JointImpedance;
+use crate::sim::{JointImpedance, SimState, StepOutcome};
 
 /// The class of a refused input, for the nodes' counters in `~status`
 /// (each refusal also carries a message naming the problem).
@@ -207,6 +207,51 @@ impl StateBounds {
 impl Default for StateBounds {
     fn default() -> Self {
         Self::DEFAULT
+    }
+}
+
+/// A node's simulator step, guarded: the simulator refuses a step that
+/// would not be finite ([`StepOutcome::Refused`]), and this refuses one that
+/// would leave the sanity bounds, putting q and q̇ back to where the step
+/// started. Either way the node reports the refusal and goes on. The
+/// buffers are allocated once, in [`StepGuard::new`].
+#[derive(Debug, Clone)]
+pub struct StepGuard {
+    bounds: StateBounds,
+    names: Vec<String>,
+    q: Vec<f64>,
+    v: Vec<f64>,
+}
+
+impl StepGuard {
+    /// A guard for an arm with joints `names` (model order).
+    pub fn new(bounds: StateBounds, names: &[String]) -> Self {
+        Self { bounds, names: names.to_vec(), q: vec![0.0; names.len()], v: vec![0.0; names.len()] }
+    }
+
+    /// Before the step: remembers q and q̇.
+    pub fn before(&mut self, state: &SimState) {
+        self.q.copy_from_slice(state.q.as_slice());
+        self.v.copy_from_slice(state.v.as_slice());
+    }
+
+    /// After the step: None if it stands; else why it was refused (what
+    /// would not be finite, or which joint would leave the bounds, by
+    /// name), with a state beyond the bounds put back to the one
+    /// [`StepGuard::before`] remembered (the clock is left as the step set
+    /// it).
+    pub fn after(&self, outcome: &StepOutcome, state: &mut SimState) -> Option<String> {
+        match outcome {
+            StepOutcome::Refused(why) => Some(format!("its {why} would not be finite")),
+            StepOutcome::Stepped => match self.bounds.check(&self.names, state.q.as_slice(), state.v.as_slice()) {
+                Ok(()) => None,
+                Err(e) => {
+                    state.q.as_mut_slice().copy_from_slice(&self.q);
+                    state.v.as_mut_slice().copy_from_slice(&self.v);
+                    Some(format!("it would give {}", e.detail.trim_start_matches("joint state ")))
+                }
+            },
+        }
     }
 }
 
@@ -1185,6 +1230,40 @@ mod tests {
     }
 
     use crate::experiment::Experiment;
+
+    #[test]
+    fn the_step_guard_takes_back_a_step_beyond_the_bounds_and_names_the_joint() {
+        use crate::sim::{SimConfig, SimState, Simulator};
+        let model = ur5();
+        let frame = model.frame_id("ee_link").unwrap();
+        let mut sim = Simulator::new(&model, frame, SimConfig::default()).unwrap();
+        let mut state = SimState::at_rest(&crate::experiment::LAB_Q0);
+        // A tight velocity bound: a hold step stands, a 150 N·m kick on the
+        // last joint goes beyond it (the wrist joints couple: which one
+        // passes the bound first is the dynamics', the message names it).
+        let mut guard = StepGuard::new(StateBounds::new(100.0, 0.5).unwrap(), model.joint_names());
+        let mut tau = vec![0.0; 6];
+        sim.hold_torque(&model, &state, 5.0, &mut tau).unwrap();
+        guard.before(&state);
+        let out = sim.try_step(&model, &mut state, &tau).unwrap();
+        assert_eq!(guard.after(&out, &mut state), None);
+        let (q, v, t) = (state.q.clone(), state.v.clone(), state.t);
+        tau[5] += 150.0;
+        guard.before(&state);
+        let out = sim.try_step(&model, &mut state, &tau).unwrap();
+        assert_eq!(out, StepOutcome::Stepped, "the simulator itself takes it");
+        let why = guard.after(&out, &mut state).expect("beyond the velocity bound");
+        assert!(why.contains("velocity") && model.joint_names().iter().any(|n| why.contains(&format!("`{n}`"))), "{why}");
+        assert_eq!((&state.q, &state.v), (&q, &v), "the state put back");
+        assert!(state.t > t, "the clock went on");
+        // A non-finite command: refused by the simulator, said so.
+        tau[2] = f64::NAN;
+        guard.before(&state);
+        let out = sim.try_step(&model, &mut state, &tau).unwrap();
+        let why = guard.after(&out, &mut state).expect("not finite");
+        assert!(why.contains("would not be finite"), "{why}");
+        assert_eq!((&state.q, &state.v), (&q, &v));
+    }
 
     #[test]
     fn a_stamp_on_the_grid_gives_back_the_simulators_time_bit_for_bit() {

@@ -125,9 +125,8 @@ use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
 use crate::control::Controller;
 use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
-use crate::interface::{ee_markers, keep_locked_joints, ControlEndpoint, Refusals, StaleWatch, StateBounds, StepClock, Tick, MARKER_FRAME};
+use crate::interface::{ee_markers, keep_locked_joints, ControlEndpoint, Refusals, StaleWatch, StateBounds, StepClock, StepGuard, Tick, MARKER_FRAME};
 use crate::orientation::orientation_error;
-use crate::sim::StepOutcome;
 use crate::Model;
 
 const NODE: &str = "controller_node";
@@ -580,7 +579,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let mut exp = law.experiment(model, config).map_err(|e| e.to_string())?;
     let clock = StepClock::new(exp.sim.config.dt).map_err(|e| e.to_string())?;
     let names = exp.model().joint_names().to_vec();
-    let (mut prev_q, mut prev_v) = (exp.state.q.clone(), exp.state.v.clone());
+    let mut guard = StepGuard::new(bounds, &names);
     rosrust::ros_info!(
         "{}: simulating in-process ({}), running {} (exercise {})",
         NODE,
@@ -651,18 +650,9 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
         // non-finite state (the simulator) or a state beyond the sanity
         // bounds (here), or whose state the controller refuses, is refused,
         // q and q̇ kept, the clock moved on by dt, and reported.
-        prev_q.copy_from(&exp.state.q);
-        prev_v.copy_from(&exp.state.v);
+        guard.before(&exp.state);
         let refused = match exp.try_advance() {
-            Ok(StepOutcome::Stepped) => match bounds.check(&names, exp.state.q.as_slice(), exp.state.v.as_slice()) {
-                Ok(()) => None,
-                Err(e) => {
-                    exp.state.q.copy_from(&prev_q);
-                    exp.state.v.copy_from(&prev_v);
-                    Some(format!("it would give {}", e.detail.trim_start_matches("joint state ")))
-                }
-            },
-            Ok(StepOutcome::Refused(why)) => Some(format!("its {why} would not be finite")),
+            Ok(outcome) => guard.after(&outcome, &mut exp.state),
             Err(e) => Some(format!("the controller refused the state: {e}")),
         };
         if let Some(why) = refused {

@@ -92,7 +92,7 @@ use crate::tcpros_wire::check_joint_state;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
-use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock};
+use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock, StepGuard};
 use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
 use crate::Model;
 
@@ -226,9 +226,8 @@ struct Sim {
     status: rosrust::Publisher<StringMsg>,
     periodic: Every,
     health: SimHealth,
-    bounds: StateBounds,
-    prev_q: Vec<f64>,
-    prev_v: Vec<f64>,
+    /// Refuses a step beyond the sanity bounds (the state put back).
+    guard: StepGuard,
     reported: (u64, u64, u64, u64, bool),
 }
 
@@ -308,26 +307,16 @@ impl Sim {
     /// kept, the clock goes on by dt, the refusal is logged (throttled) and
     /// counted, and the run goes on. Allocation-free.
     fn advance(&mut self) -> Result<(), String> {
-        self.prev_q.copy_from_slice(self.state.q.as_slice());
-        self.prev_v.copy_from_slice(self.state.v.as_slice());
+        self.guard.before(&self.state);
         let outcome = self
             .sim
             .try_step(&self.model, &mut self.state, &self.tau)
             .map_err(|e| format!("step {} (t = {:.3} s): {e}", self.step, self.state.t))?;
-        let refused = match outcome {
-            StepOutcome::Refused(why) => {
-                self.state.t += self.sim.config.dt;
-                Some(format!("its {why} would not be finite"))
-            }
-            StepOutcome::Stepped => match self.bounds.check(&self.names, self.state.q.as_slice(), self.state.v.as_slice()) {
-                Ok(()) => None,
-                Err(e) => {
-                    self.state.q.as_mut_slice().copy_from_slice(&self.prev_q);
-                    self.state.v.as_mut_slice().copy_from_slice(&self.prev_v);
-                    Some(format!("it would give {}", e.detail.trim_start_matches("joint state ")))
-                }
-            },
-        };
+        if let StepOutcome::Refused(_) = outcome {
+            // The simulator kept the state; the clock goes on.
+            self.state.t += self.sim.config.dt;
+        }
+        let refused = self.guard.after(&outcome, &mut self.state);
         if let Some(why) = refused {
             let msg = format!("step {} (t = {:.3} s) refused, the state kept: {why}", self.step, self.state.t);
             rosrust::ros_warn_throttle!(1.0, "{}: {}", NODE, msg);
@@ -634,6 +623,7 @@ fn run() -> Result<(), String> {
 
     let n = model.nv;
     let names = model.joint_names().to_vec();
+    let guard = StepGuard::new(opts.bounds, &names);
     let mut s = Sim {
         state: SimState::at_rest(&setup.q0),
         model,
@@ -653,9 +643,7 @@ fn run() -> Result<(), String> {
         status,
         periodic: Every::hz(1.0 / opts.status_period),
         health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
-        bounds: opts.bounds,
-        prev_q: vec![0.0; n],
-        prev_v: vec![0.0; n],
+        guard,
         reported: (0, 0, 0, 0, false),
     };
     s.status("started", &opts);
