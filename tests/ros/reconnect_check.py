@@ -47,8 +47,12 @@ class ReconnectTest(unittest.TestCase):
             self.assertTrue(msgs and stamp_step(msgs[-1].header.stamp) >= 800, "the first controller did not reach step 800")
             first.send_signal(signal.SIGKILL)
             first.wait(10)
-            killed_at = max(stamp_step(m.header.stamp) for m in commands.snapshot())
             rospy.sleep(1.0)
+            # Taken after the wait: a command the dead controller sent just
+            # before the kill reaches sim_node and this collector each in its
+            # own time (one CI run saw state 803 with command 802 still on
+            # its way here).
+            killed_at = max(stamp_step(m.header.stamp) for m in commands.snapshot())
             waiting = max(stamp_step(m.header.stamp) for m in states.snapshot())
             self.assertLessEqual(waiting, killed_at + 1, "sim_node stepped on without commands (%d after %d)" % (waiting, killed_at))
 
