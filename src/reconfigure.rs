@@ -520,6 +520,34 @@ pub fn param_text(v: &serde_json::Value) -> Option<String> {
 /// setting (NaN reads as null, a dictionary, …).
 pub type ParamRead = std::result::Result<String, String>;
 
+/// [`param_text`], or why the value cannot be a setting, in words a user
+/// can act on: an XML-RPC double NaN or Inf (`rosparam set ... .nan`, or
+/// `[.nan, 1, 2]`) reads as null, so a null, alone or as a list's element
+/// (counted from 1), is named as not a finite number.
+pub fn param_read(v: &serde_json::Value) -> ParamRead {
+    use serde_json::Value;
+    if let Some(text) = param_text(v) {
+        return Ok(text);
+    }
+    Err(match v {
+        Value::Null => "not a finite number (NaN, Inf or empty)".to_string(),
+        Value::Array(items) => {
+            let (k, x) = items
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !matches!(x, Value::Number(_) | Value::String(_) | Value::Bool(_)))
+                .map(|(k, x)| (k + 1, x))
+                .unwrap_or((0, &Value::Null));
+            if x.is_null() {
+                format!("entry {k} is not a finite number (NaN or Inf)")
+            } else {
+                format!("entry {k} is a list or dictionary, not a number, boolean or string")
+            }
+        }
+        _ => "a dictionary, not a number, list, boolean or string".to_string(),
+    })
+}
+
 /// What [`ParamSync::apply`] did.
 #[derive(Debug, Clone)]
 pub struct Applied {
@@ -1183,5 +1211,15 @@ mod tests {
         assert_eq!(v["force_direction_x"], d(1.0));
         assert_eq!(v["force_on"], ParamValue::Bool(true));
         assert_eq!(ExternalForce::from_force([0.0; 3]).force(), [0.0; 3]);
+    }
+
+    #[test]
+    fn param_read_names_a_non_finite_entry() {
+        use serde_json::json;
+        assert_eq!(param_read(&json!([500, 1000.5, 1000])), Ok("500,1000.5,1000".to_string()));
+        assert_eq!(param_read(&json!(null)), Err("not a finite number (NaN, Inf or empty)".to_string()));
+        assert_eq!(param_read(&json!([1000, null, 1000])), Err("entry 2 is not a finite number (NaN or Inf)".to_string()));
+        assert_eq!(param_read(&json!([1, [2], 3])), Err("entry 2 is a list or dictionary, not a number, boolean or string".to_string()));
+        assert!(param_read(&json!({"a": 1})).unwrap_err().starts_with("a dictionary"));
     }
 }

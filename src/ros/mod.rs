@@ -147,11 +147,7 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
     Ok(map
         .into_iter()
         .map(|(k, v)| {
-            let text = crate::reconfigure::param_text(&v).ok_or_else(|| match v {
-                // An XML-RPC double NaN or Inf (`rosparam set ... .nan`) reads as null.
-                serde_json::Value::Null => "not a finite number (NaN, Inf or empty)".to_string(),
-                _ => format!("{v} is not a number, list, boolean or string"),
-            });
+            let text = crate::reconfigure::param_read(&v);
             (k, text)
         })
         .collect())

@@ -148,7 +148,9 @@ impl<T: Message> DirectSubscriber<T> {
 
     fn drop_link(&mut self, i: usize, why: &str) {
         let link = self.links.swap_remove(i);
-        rosrust::ros_warn!("{}: connection to {} ended: {}", self.topic, link.uri, why);
+        // Throttled: a publisher that the master still lists but that closes
+        // every connection (a crashed `rostopic pub`) is retried every 50 ms.
+        rosrust::ros_warn_throttle!(1.0, "{}: connection to {} ended: {}", self.topic, link.uri, why);
         if let Ok(mut c) = self.connected.lock() {
             c.remove(&link.uri);
         }
