@@ -108,33 +108,76 @@ fn congruence<const K: usize>(I: [f64; 6], s: f64, c: f64) -> [f64; 6] {
     o
 }
 
+/// `Rot I Rotᵀ` and `Rot h` for a quarter turn about coordinate axis K,
+/// sine `sg` = ±1 (a signed permutation).
+#[inline(always)]
+fn quarter<const K: usize>(I: [f64; 6], h: [f64; 3], sg: f64) -> ([f64; 6], [f64; 3]) {
+    let (a, b) = ((K + 1) % 3, (K + 2) % 3);
+    let mut o = I;
+    o[a] = I[b];
+    o[b] = I[a];
+    o[3 + K] = -I[3 + K];
+    o[3 + b] = -sg * I[3 + a];
+    o[3 + a] = sg * I[3 + b];
+    let mut g = h;
+    g[a] = -sg * h[b];
+    g[b] = sg * h[a];
+    (o, g)
+}
+
 /// A revolute joint about coordinate axis K whose `liMi` rotation is
 /// Rot_K(θ) (`D = false`: the placement rotation is the identity or about
-/// K too, θ = q + its angle) or Rot_PK(placement)·Rot_K(q) (`D = true`),
-/// and whose placement translation lies along axis TA (3: anywhere).
-struct Fast<const K: usize, const PK: usize, const D: bool, const TA: usize> {
+/// K too, θ = q + its angle) or Rot_PK(placement)·Rot_K(q) (`D = true`;
+/// `Q = true`: the placement is a quarter turn, `jconst.pl_quarter`),
+/// and whose placement translation lies along axis TA (3: anywhere, 4:
+/// zero).
+struct Fast<const K: usize, const PK: usize, const D: bool, const Q: bool, const TA: usize> {
     s: f64,
     c: f64,
+    /// Sine and cosine of the placement rotation; for a quarter turn ±1
+    /// and 0.
     ps: f64,
     pc: f64,
+    /// For a quarter turn: ps·s and ps·c.
+    qs: f64,
+    qc: f64,
     t: [f64; 3],
 }
 
-impl<const K: usize, const PK: usize, const D: bool, const TA: usize> Fast<K, PK, D, TA> {
+impl<const K: usize, const PK: usize, const D: bool, const Q: bool, const TA: usize> Fast<K, PK, D, Q, TA> {
     #[inline(always)]
     fn new(jc: &JointConst, sc: (f64, f64)) -> Self {
         let t = if TA < 3 {
             let mut t = [0.0; 3];
             t[TA] = jc.pl_t[TA];
             t
+        } else if TA == 4 {
+            [0.0; 3]
         } else {
             [jc.pl_t.x, jc.pl_t.y, jc.pl_t.z]
         };
-        Self { s: sc.0, c: sc.1, ps: jc.pl_sc.0, pc: jc.pl_sc.1, t }
+        let (ps, pc) = if Q { (jc.pl_quarter, 0.0) } else { jc.pl_sc };
+        Self { s: sc.0, c: sc.1, ps, pc, qs: ps * sc.0, qc: ps * sc.1, t }
     }
 
     #[inline(always)]
     fn rot(&self, x: [f64; 3]) -> [f64; 3] {
+        if D && Q {
+            // Rot_PK(±π/2)·Rot_K(q), PK ≠ K: one component is ±x_K, the
+            // other two mix x_i and x_j.
+            let (i, j) = ((K + 1) % 3, (K + 2) % 3);
+            let mut o = [0.0; 3];
+            if PK == i {
+                o[i] = self.c * x[i] - self.s * x[j];
+                o[j] = -self.ps * x[K];
+                o[K] = self.qs * x[i] + self.qc * x[j];
+            } else {
+                o[j] = self.s * x[i] + self.c * x[j];
+                o[K] = self.qs * x[j] - self.qc * x[i];
+                o[i] = self.ps * x[K];
+            }
+            return o;
+        }
         let y = rot::<K>(x, self.s, self.c);
         if D { rot::<PK>(y, self.ps, self.pc) } else { y }
     }
@@ -149,7 +192,7 @@ impl<const K: usize, const PK: usize, const D: bool, const TA: usize> Fast<K, PK
             let ta = self.t[TA];
             n[a1] -= ta * f[a2];
             n[a2] += ta * f[a1];
-        } else {
+        } else if TA == 3 {
             let t = &self.t;
             n[0] += t[1] * f[2] - t[2] * f[1];
             n[1] += t[2] * f[0] - t[0] * f[2];
@@ -163,7 +206,9 @@ impl<const K: usize, const PK: usize, const D: bool, const TA: usize> Fast<K, PK
     fn to_parent(&self, Y: &Crb) -> Crb {
         let mut h = rot::<K>(Y.h, self.s, self.c);
         let mut I = congruence::<K>(Y.I, self.s, self.c);
-        if D {
+        if D && Q {
+            (I, h) = quarter::<PK>(I, h, self.ps);
+        } else if D {
             h = rot::<PK>(h, self.ps, self.pc);
             I = congruence::<PK>(I, self.ps, self.pc);
         }
@@ -180,7 +225,7 @@ impl<const K: usize, const PK: usize, const D: bool, const TA: usize> Fast<K, PK
             I[3 + a2] -= ta * h[a1];
             I[3 + a1] -= ta * h[a2];
             h[TA] += mta;
-        } else {
+        } else if TA == 3 {
             let t = &self.t;
             let mt = [m * t[0], m * t[1], m * t[2]];
             let d = 2.0 * (t[0] * h[0] + t[1] * h[1] + t[2] * h[2]) + mt[0] * t[0] + mt[1] * t[1] + mt[2] * t[2];
@@ -216,38 +261,59 @@ fn col_to(F: &Col) -> [f64; 6] {
     [F.f[0], F.f[1], F.f[2], F.n[0], F.n[1], F.n[2]]
 }
 
+/// Where joint i's entries of M go: `col` is column i from the diagonal
+/// down (rows `i..subtree_end[i]`), `row` starts at M[i, i + 1] (row i,
+/// read with stride `nv`: the upper triangle).
+struct MOut<'a> {
+    col: &'a mut [f64],
+    row: &'a mut [f64],
+    nv: usize,
+}
+
+impl MOut<'_> {
+    /// The diagonal entry and, zipped, the pairs (M[k, i], M[i, k]) for the
+    /// joints k of the subtree after i.
+    #[inline(always)]
+    fn split(&mut self) -> (&mut f64, impl Iterator<Item = (&mut f64, &mut f64)>) {
+        let (M0, Mk) = self.col.split_first_mut().expect("joint i is in its subtree");
+        (M0, Mk.iter_mut().zip(self.row.iter_mut().step_by(self.nv)))
+    }
+}
+
 /// Joint `i`'s step of the backward pass, given its composite inertia `Y`:
 /// `Fs` holds the columns of the joints `i..subtree_end[i]` (`Fs[0]` is
-/// written here, the others are in joint i's frame) and `col` receives
-/// M[k, i] for those joints. When the joint has a parent (`up`), the
+/// written here, the others are in joint i's frame) and `out` receives
+/// M[k, i] = M[i, k] for those joints. When the joint has a parent (`up`), the
 /// columns go to the parent's frame and Y's share of the parent's composite
 /// inertia is returned. Not inlined: one copy per joint kind keeps the
 /// column loop in registers (inlined into `crba`, 37 copies of it made the
 /// loop bookkeeping spill).
 #[inline(never)]
-fn node_fast<const K: usize, const PK: usize, const D: bool, const TA: usize>(
+fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, const TA: usize>(
     jc: &JointConst,
     sc: (f64, f64),
     Y: &Crb,
     up: bool,
     Fs: &mut [[f64; 6]],
-    col: &mut [f64],
+    mut out: MOut,
 ) -> Crb {
-    let F = Fast::<K, PK, D, TA>::column(Y);
+    let F = Fast::<K, PK, D, Q, TA>::column(Y);
     let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
-    let (M0, Mk) = col.split_first_mut().expect("joint i is in its subtree");
+    let (M0, Mk) = out.split();
     *M0 = Y.I[K];
     if !up {
         *F0 = col_to(&F);
-        for (m, x) in Mk.iter_mut().zip(Fk.iter()) {
+        for ((m, r), x) in Mk.zip(Fk.iter()) {
             *m = x[3 + K];
+            *r = *m;
         }
         return *Y;
     }
-    let jo = Fast::<K, PK, D, TA>::new(jc, sc);
+    let jo = Fast::<K, PK, D, Q, TA>::new(jc, sc);
     *F0 = col_to(&jo.act(&F));
-    for (m, x) in Mk.iter_mut().zip(Fk.iter_mut()) {
+    for ((m, r), x) in Mk.zip(Fk.iter_mut()) {
         *m = x[3 + K];
+        *r = *m;
         *x = col_to(&jo.act(&col_of(x)));
     }
     jo.to_parent(Y)
@@ -261,24 +327,26 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const TA: usize>(
 /// same rotation and shift as a revolute fast path (the Panda's fingers).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), Y: &Crb, up: bool, Fs: &mut [[f64; 6]], col: &mut [f64]) -> Crb {
+fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), Y: &Crb, up: bool, Fs: &mut [[f64; 6]], mut out: MOut) -> Crb {
     let h = Y.h;
     let F = Col { f: [Y.m * a[0], Y.m * a[1], Y.m * a[2]], n: [h[1] * a[2] - h[2] * a[1], h[2] * a[0] - h[0] * a[2], h[0] * a[1] - h[1] * a[0]] };
     let proj = |x: &[f64; 6]| a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
     let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
-    let (M0, Mk) = col.split_first_mut().expect("joint i is in its subtree");
+    let (M0, Mk) = out.split();
     *M0 = a[0] * F.f[0] + a[1] * F.f[1] + a[2] * F.f[2];
     if !up {
         *F0 = col_to(&F);
-        for (m, x) in Mk.iter_mut().zip(Fk.iter()) {
+        for ((m, r), x) in Mk.zip(Fk.iter()) {
             *m = proj(x);
+            *r = *m;
         }
         return *Y;
     }
-    let jo = Fast::<K, 0, false, 3> { s, c, ps: 0.0, pc: 1.0, t };
+    let jo = Fast::<K, 0, false, false, 3> { s, c, ps: 0.0, pc: 1.0, qs: 0.0, qc: 0.0, t };
     *F0 = col_to(&jo.act(&F));
-    for (m, x) in Mk.iter_mut().zip(Fk.iter_mut()) {
+    for ((m, r), x) in Mk.zip(Fk.iter_mut()) {
         *m = proj(x);
+        *r = *m;
         *x = col_to(&jo.act(&col_of(x)));
     }
     jo.to_parent(Y)
@@ -288,21 +356,21 @@ fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), 
 /// prismatic joint whose placement rotation is about a coordinate axis,
 /// else [`node_general`]; `liMi[i]` was set by `set_rotation`.
 #[inline(always)]
-fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], col: &mut [f64]) -> Crb {
+fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], out: MOut) -> Crb {
     let jc = &model.jconst[i];
     if jc.revolute {
-        return node_general(model, liMi, i, Y, up, Fs, col);
+        return node_general(model, liMi, i, Y, up, Fs, out);
     }
     let S = model.joints[i].motion_subspace();
     let a = [S.v.x, S.v.y, S.v.z];
     let tr = liMi[i].translation;
     let t = [tr.x, tr.y, tr.z];
     match jc.pl_rot {
-        Rot3::Identity => node_prismatic::<0>(a, t, (0.0, 1.0), Y, up, Fs, col),
-        Rot3::X(s, c) => node_prismatic::<0>(a, t, (s, c), Y, up, Fs, col),
-        Rot3::Y(s, c) => node_prismatic::<1>(a, t, (s, c), Y, up, Fs, col),
-        Rot3::Z(s, c) => node_prismatic::<2>(a, t, (s, c), Y, up, Fs, col),
-        Rot3::General(_) => node_general(model, liMi, i, Y, up, Fs, col),
+        Rot3::Identity => node_prismatic::<0>(a, t, (0.0, 1.0), Y, up, Fs, out),
+        Rot3::X(s, c) => node_prismatic::<0>(a, t, (s, c), Y, up, Fs, out),
+        Rot3::Y(s, c) => node_prismatic::<1>(a, t, (s, c), Y, up, Fs, out),
+        Rot3::Z(s, c) => node_prismatic::<2>(a, t, (s, c), Y, up, Fs, out),
+        Rot3::General(_) => node_general(model, liMi, i, Y, up, Fs, out),
     }
 }
 
@@ -316,15 +384,20 @@ fn node_general(
     Y: &Crb,
     up: bool,
     Fs: &mut [[f64; 6]],
-    col: &mut [f64],
+    mut out: MOut,
 ) -> Crb {
     let jm = &model.joints[i];
     let y = Y.to_origin();
     let X = &liMi[i];
     let F = y.mul_motion(&jm.motion_subspace());
-    for (k, (m, x)) in col.iter_mut().zip(Fs.iter_mut()).enumerate() {
-        let f = if k == 0 { F } else { to_force(&col_of(x)) };
+    let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
+    let (M0, Mk) = out.split();
+    *M0 = jm.project(&F);
+    *F0 = col_to(&from_force(&if up { X.act_force(&F) } else { F }));
+    for ((m, r), x) in Mk.zip(Fk.iter_mut()) {
+        let f = to_force(&col_of(x));
         *m = jm.project(&f);
+        *r = *m;
         *x = col_to(&from_force(&if up { X.act_force(&f) } else { f }));
     }
     if up { Crb::from_origin(&y.transformed(X)) } else { *Y }
@@ -338,22 +411,26 @@ fn from_force(F: &Force) -> Col {
     Col { f: [F.f.x, F.f.y, F.f.z], n: [F.n.x, F.n.y, F.n.z] }
 }
 
-/// Calls `$f::<K, PK, D, TA>$args` for the fast path of `jconst` code
-/// `$code` and translation axis `$ta`, or evaluates `$general`.
+/// Calls `$f::<K, PK, D, Q, TA>$args` for the fast path of `jconst` code
+/// `$code`, quarter turn `$q` and translation axis `$ta`, or evaluates
+/// `$general`.
 macro_rules! dispatch {
-    ($code:expr, $ta:expr, $f:ident $args:tt, $general:expr) => {
-        dispatch!(@ $code, $ta, $f $args, $general,
-            (1, 0, 0, false) (2, 0, 1, true) (3, 0, 2, true) (4, 0, 0, false)
-            (5, 1, 0, true) (6, 1, 1, false) (7, 1, 2, true) (8, 1, 1, false)
-            (9, 2, 0, true) (10, 2, 1, true) (11, 2, 2, false) (12, 2, 2, false))
+    ($code:expr, $q:expr, $ta:expr, $f:ident $args:tt, $general:expr) => {
+        dispatch!(@ $code, $q, $ta, $f $args, $general,
+            (1, 0, 0, false, false) (2, 0, 1, true, false) (3, 0, 2, true, false) (4, 0, 0, false, false)
+            (5, 1, 0, true, false) (6, 1, 1, false, false) (7, 1, 2, true, false) (8, 1, 1, false, false)
+            (9, 2, 0, true, false) (10, 2, 1, true, false) (11, 2, 2, false, false) (12, 2, 2, false, false)
+            (2, 0, 1, true, true) (3, 0, 2, true, true) (5, 1, 0, true, true)
+            (7, 1, 2, true, true) (9, 2, 0, true, true) (10, 2, 1, true, true))
     };
-    (@ $code:expr, $ta:expr, $f:ident $args:tt, $general:expr, $(($c:literal, $K:literal, $PK:literal, $D:literal))*) => {
-        match ($code, $ta) {
+    (@ $code:expr, $q:expr, $ta:expr, $f:ident $args:tt, $general:expr, $(($c:literal, $K:literal, $PK:literal, $D:literal, $Q:literal))*) => {
+        match ($code, $q, $ta) {
             $(
-                ($c, 0) => $f::<$K, $PK, $D, 0> $args,
-                ($c, 1) => $f::<$K, $PK, $D, 1> $args,
-                ($c, 2) => $f::<$K, $PK, $D, 2> $args,
-                ($c, _) => $f::<$K, $PK, $D, 3> $args,
+                ($c, $Q, 0) => $f::<$K, $PK, $D, $Q, 0> $args,
+                ($c, $Q, 1) => $f::<$K, $PK, $D, $Q, 1> $args,
+                ($c, $Q, 2) => $f::<$K, $PK, $D, $Q, 2> $args,
+                ($c, $Q, 4) => $f::<$K, $PK, $D, $Q, 4> $args,
+                ($c, $Q, _) => $f::<$K, $PK, $D, $Q, 3> $args,
             )*
             _ => $general,
         }
@@ -370,16 +447,23 @@ fn placement_general(model: &Model, i: usize, q: f64, s: f64, c: f64) -> Se3 {
     }
 }
 
-/// The joint rotation of joint i from (sin q, cos q): `crb_sc` for a fast
-/// path, else `liMi`.
+/// The joint rotation of joint i at coordinate q: for a fast path, the
+/// sine and cosine of its angle about the axis; else `liMi[i]` is set
+/// (and the sine and cosine of q returned, (0, 1) for a prismatic joint).
 #[inline(always)]
-fn set_rotation(model: &Model, data: &mut Data, i: usize, q: f64, (s, c): (f64, f64)) {
-    let jc = &model.jconst[i];
+fn joint_rotation(model: &Model, liMi: &mut [Se3], i: usize, jc: &JointConst, q: f64) -> (f64, f64) {
     match jc.code {
-        0 => data.liMi[i] = placement_general(model, i, q, s, c),
+        0 => {
+            let (s, c) = if jc.revolute { sin_cos(q) } else { (0.0, 1.0) };
+            liMi[i] = placement_general(model, i, q, s, c);
+            (s, c)
+        }
         // Rot_K(θ)·Rot_K(q) = Rot_K(θ + q).
-        1 | 6 | 11 => data.crb_sc[i] = (jc.pl_sc.0 * c + jc.pl_sc.1 * s, jc.pl_sc.1 * c - jc.pl_sc.0 * s),
-        _ => data.crb_sc[i] = (s, c),
+        1 | 6 | 11 => {
+            let (s, c) = sin_cos(q);
+            (jc.pl_sc.0 * c + jc.pl_sc.1 * s, jc.pl_sc.1 * c - jc.pl_sc.0 * s)
+        }
+        _ => sin_cos(q),
     }
 }
 
@@ -388,9 +472,6 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_vector("q", q)?;
     let n = model.njoints;
     let nv = model.nv;
-    for i in 1..n {
-        set_rotation(model, data, i, q[i - 1], sin_cos(q[i - 1]));
-    }
     let mut carry = Crb { m: 0.0, h: [0.0; 3], I: [0.0; 6] };
     let M = data.M.as_mut_slice();
     for i in (1..n).rev() {
@@ -405,18 +486,20 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
         data.Ycrb[i] = Y.to_origin();
         let p = model.parents[i];
         let jc = &model.jconst[i];
-        let sc = data.crb_sc[i];
+        let sc = joint_rotation(model, &mut data.liMi, i, jc, q[i - 1]);
         let up = p > 0;
         let end = model.subtree_end[i];
         let ci = i - 1;
-        // Column i of M, rows i - 1..end - 1 (the lower triangle).
-        let col = &mut M[ci * nv + ci..ci * nv + end - 1];
+        // Column i of M from the diagonal down, and row i right of it.
+        let (left, right) = M.split_at_mut((ci + 1) * nv);
+        let out = MOut { col: &mut left[ci * nv + ci..ci * nv + end - 1], row: right.get_mut(ci..).unwrap_or(&mut []), nv };
         let Fs = &mut data.crb_F[i..end];
         let Yp = dispatch!(
             jc.code,
+            jc.pl_quarter != 0.0,
             jc.t_axis,
-            node_fast(jc, sc, &Y, up, Fs, col),
-            node_other(model, &data.liMi, i, &Y, up, Fs, col)
+            node_fast(jc, sc, &Y, up, Fs, out),
+            node_other(model, &data.liMi, i, &Y, up, Fs, out)
         );
         if !up {
             continue;
@@ -427,13 +510,6 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             data.Ycrb[p] = Yp.to_origin();
         } else {
             data.Ycrb[p].add_assign(&Yp.to_origin());
-        }
-    }
-    // The upper triangle from the lower (joints on different branches keep
-    // their zeros).
-    for c in 0..nv {
-        for r in c + 1..nv {
-            M[r * nv + c] = M[c * nv + r];
         }
     }
     Ok(())

@@ -32,10 +32,6 @@ pub struct Data {
     /// Sine and cosine of each revolute joint's angle (the part of `liMi`
     /// that depends on q); (0, 1) for prismatic joints.
     pub jsc: Vec<(f64, f64)>,
-    /// CRBA: sine and cosine of each coordinate-axis revolute joint's
-    /// rotation angle about its axis in `liMi`: of q, or of q plus the
-    /// placement's angle when the placement rotates about the joint axis.
-    pub(crate) crb_sc: Vec<(f64, f64)>,
     /// CRBA: the column Y꜀ᵢ·Sᵢ of each joint as [force; moment], carried
     /// from frame to frame up the tree.
     pub(crate) crb_F: Vec<[f64; 6]>,
@@ -89,7 +85,6 @@ impl Data {
             f_g: vec![Force::zero(); nj],
             Ycrb: vec![OriginInertia::zero(); nj],
             jsc: vec![(0.0, 1.0); nj],
-            crb_sc: vec![(0.0, 1.0); nj],
             crb_F: vec![[0.0; 6]; nj],
             oS: vec![Motion::zero(); nj],
             tau: DVector::zeros(nv),

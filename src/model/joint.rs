@@ -259,9 +259,20 @@ pub struct JointConst {
     /// coordinate axis.
     pub pl_sc: (f64, f64),
     /// For a revolute joint whose placement translation lies along one
-    /// coordinate axis, that axis (0, 1, 2); otherwise 3.
+    /// coordinate axis, that axis (0, 1, 2); 4 when it is zero; otherwise 3.
     pub t_axis: u8,
+    /// ±1 when the placement rotation is a quarter turn about a coordinate
+    /// axis (sine ±1 and |cosine| ≤ 1e-12, as parsed from rpy ±π/2), its
+    /// sine's sign; otherwise 0. CRBA then rotates by a signed permutation
+    /// (the cosine taken as 0: the rotation differs by at most 1e-12 rad, far
+    /// below the 1e-9 to which the dynamics match Pinocchio; rpy ±π/2 parses
+    /// to cos ≈ 6e-17).
+    pub pl_quarter: f64,
 }
+
+/// Largest |cos| of a placement rotation taken as a quarter turn
+/// ([`JointConst::pl_quarter`]).
+const QUARTER_TOL: f64 = 1e-12;
 
 impl JointConst {
     /// From the joint model and its placement.
@@ -286,8 +297,17 @@ impl JointConst {
         };
         let t = placement.translation;
         let nz: Vec<usize> = (0..3).filter(|&k| t[k] != 0.0).collect();
-        let t_axis = if jm.kind == JointKind::Revolute && nz.len() == 1 { nz[0] as u8 } else { 3 };
+        let t_axis = match (jm.kind, nz.len()) {
+            (JointKind::Revolute, 0) => 4,
+            (JointKind::Revolute, 1) => nz[0] as u8,
+            _ => 3,
+        };
+        let pl_quarter = match pl {
+            Some(k) if k < 3 && pl_sc.1.abs() <= QUARTER_TOL && (pl_sc.0.abs() - 1.0).abs() <= QUARTER_TOL => pl_sc.0.signum(),
+            _ => 0.0,
+        };
         JointConst {
+            pl_quarter,
             code,
             pl_sc,
             t_axis,
