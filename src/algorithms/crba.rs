@@ -125,6 +125,51 @@ fn quarter<const K: usize>(I: [f64; 6], h: [f64; 3], sg: f64) -> ([f64; 6], [f64
     (o, g)
 }
 
+/// `Y` about the point −t (the origin moved by −t, axes kept):
+/// I += (2 t·h + m|t|²)·1 − (t hᵀ + h tᵀ + m t tᵀ), h += m t.
+#[inline(always)]
+fn shift(Y: &Crb, t: &[f64; 3]) -> Crb {
+    let (m, mut h, mut I) = (Y.m, Y.h, Y.I);
+    let mt = [m * t[0], m * t[1], m * t[2]];
+    let d = 2.0 * (t[0] * h[0] + t[1] * h[1] + t[2] * h[2]) + mt[0] * t[0] + mt[1] * t[1] + mt[2] * t[2];
+    let a = [h[0] + 0.5 * mt[0], h[1] + 0.5 * mt[1], h[2] + 0.5 * mt[2]];
+    for k in 0..3 {
+        I[k] += d - 2.0 * t[k] * a[k];
+        let (u, v) = ((k + 1) % 3, (k + 2) % 3);
+        I[3 + k] -= t[u] * a[v] + a[u] * t[v];
+        h[k] += mt[k];
+    }
+    Crb { m, h, I }
+}
+
+/// The step of a prismatic joint without children (the Panda's fingers):
+/// its composite inertia is its body, already turned into the parent's
+/// orientation (`Model::body_pl`), so with a' = R a (`Model::axis_pl`) and
+/// t = placement translation + q a': M[i, i] = a'·(m a'), F in the parent's
+/// frame = (m a', h' × a' + t × m a'), and the parent's share is that body
+/// shifted by t. No rotation per call, no `liMi`.
+#[inline(never)]
+fn node_leaf_prismatic(model: &Model, i: usize, q: f64, up: bool, F0: &mut [f64; 6], M0: &mut f64) -> Crb {
+    let Yr = Crb::from_origin(&model.body_pl[i]);
+    let a = model.axis_pl[i];
+    let m = Yr.m;
+    let f = [m * a[0], m * a[1], m * a[2]];
+    *M0 = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
+    let pt = &model.jconst[i].pl_t;
+    let t = [pt.x + q * a[0], pt.y + q * a[1], pt.z + q * a[2]];
+    let h = Yr.h;
+    // n = h' × a' + t × f.
+    *F0 = [
+        f[0],
+        f[1],
+        f[2],
+        h[1] * a[2] - h[2] * a[1] + t[1] * f[2] - t[2] * f[1],
+        h[2] * a[0] - h[0] * a[2] + t[2] * f[0] - t[0] * f[2],
+        h[0] * a[1] - h[1] * a[0] + t[0] * f[1] - t[1] * f[0],
+    ];
+    if up { shift(&Yr, &t) } else { Crb::from_origin(&model.body[i]) }
+}
+
 /// A revolute joint about coordinate axis K whose `liMi` rotation is
 /// Rot_K(θ) (`D = false`: the placement rotation is the identity or about
 /// K too, θ = q + its angle) or Rot_PK(placement)·Rot_K(q) (`D = true`;
@@ -226,16 +271,7 @@ impl<const K: usize, const PK: usize, const D: bool, const Q: bool, const TA: us
             I[3 + a1] -= ta * h[a2];
             h[TA] += mta;
         } else if TA == 3 {
-            let t = &self.t;
-            let mt = [m * t[0], m * t[1], m * t[2]];
-            let d = 2.0 * (t[0] * h[0] + t[1] * h[1] + t[2] * h[2]) + mt[0] * t[0] + mt[1] * t[1] + mt[2] * t[2];
-            let a = [h[0] + 0.5 * mt[0], h[1] + 0.5 * mt[1], h[2] + 0.5 * mt[2]];
-            for k in 0..3 {
-                I[k] += d - 2.0 * t[k] * a[k];
-                let (u, v) = ((k + 1) % 3, (k + 2) % 3);
-                I[3 + k] -= t[u] * a[v] + a[u] * t[v];
-                h[k] += mt[k];
-            }
+            return shift(&Crb { m, h, I }, &self.t);
         }
         Crb { m, h, I }
     }
@@ -476,31 +512,37 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     let M = data.M.as_mut_slice();
     for i in (1..n).rev() {
         let flow = model.crb_flow[i];
-        let mut Y = Crb::from_origin(&model.body[i]);
-        if flow & tree::CARRY_IN != 0 {
-            Y.add(&carry);
-        }
-        if flow & tree::MEM_IN != 0 {
-            Y.add(&Crb::from_origin(&data.Ycrb[i]));
-        }
-        data.Ycrb[i] = Y.to_origin();
         let p = model.parents[i];
         let jc = &model.jconst[i];
-        let sc = joint_rotation(model, &mut data.liMi, i, jc, q[i - 1]);
-        let up = p > 0;
         let end = model.subtree_end[i];
+        let up = p > 0;
         let ci = i - 1;
-        // Column i of M from the diagonal down, and row i right of it.
-        let (left, right) = M.split_at_mut((ci + 1) * nv);
-        let out = MOut { col: &mut left[ci * nv + ci..ci * nv + end - 1], row: right.get_mut(ci..).unwrap_or(&mut []), nv };
-        let Fs = &mut data.crb_F[i..end];
-        let Yp = dispatch!(
-            jc.code,
-            jc.pl_quarter != 0.0,
-            jc.t_axis,
-            node_fast(jc, sc, &Y, up, Fs, out),
-            node_other(model, &data.liMi, i, &Y, up, Fs, out)
-        );
+        let Yp = if !jc.revolute && end == i + 1 {
+            // A leaf prismatic joint: its inertia is its body's.
+            data.Ycrb[i] = model.body[i];
+            node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci])
+        } else {
+            let mut Y = Crb::from_origin(&model.body[i]);
+            if flow & tree::CARRY_IN != 0 {
+                Y.add(&carry);
+            }
+            if flow & tree::MEM_IN != 0 {
+                Y.add(&Crb::from_origin(&data.Ycrb[i]));
+            }
+            data.Ycrb[i] = Y.to_origin();
+            let sc = joint_rotation(model, &mut data.liMi, i, jc, q[ci]);
+            // Column i of M from the diagonal down, and row i right of it.
+            let (left, right) = M.split_at_mut((ci + 1) * nv);
+            let out = MOut { col: &mut left[ci * nv + ci..ci * nv + end - 1], row: right.get_mut(ci..).unwrap_or(&mut []), nv };
+            let Fs = &mut data.crb_F[i..end];
+            dispatch!(
+                jc.code,
+                jc.pl_quarter != 0.0,
+                jc.t_axis,
+                node_fast(jc, sc, &Y, up, Fs, out),
+                node_other(model, &data.liMi, i, &Y, up, Fs, out)
+            )
+        };
         if !up {
             continue;
         }

@@ -104,6 +104,12 @@ pub struct Model {
     pub(crate) jconst: Vec<JointConst>,
     /// Derived from `inertias`: each body's inertia about its joint origin.
     pub(crate) body: Vec<OriginInertia>,
+    /// Derived: `body` turned into the parent's orientation by the joint
+    /// placement's rotation R (R I Rᵀ, R h; the origin stays at the joint),
+    /// for CRBA's leaf prismatic joints.
+    pub(crate) body_pl: Vec<OriginInertia>,
+    /// Derived: each joint's axis in its parent's orientation (R a).
+    pub(crate) axis_pl: Vec<[f64; 3]>,
     /// Derived from `parents`: how each joint's subtree inertia reaches its
     /// parent in CRBA's backward pass (`tree::*` flags).
     pub(crate) crb_flow: Vec<u8>,
@@ -204,6 +210,17 @@ impl Model {
     pub fn update_derived(&mut self) {
         self.jconst = self.joints.iter().zip(&self.jointPlacements).map(|(j, p)| JointConst::new(j, p)).collect();
         self.body = self.inertias.iter().map(OriginInertia::from).collect();
+        self.body_pl =
+            self.body.iter().zip(&self.jointPlacements).map(|(b, pl)| b.transformed(&Se3::new(pl.rotation, Vector3::zeros()))).collect();
+        self.axis_pl = self
+            .joints
+            .iter()
+            .zip(&self.jointPlacements)
+            .map(|(j, pl)| {
+                let a = pl.rotation * j.axis.vector();
+                [a.x, a.y, a.z]
+            })
+            .collect();
         self.crb_flow = tree::flows(&self.parents);
         self.subtree_end = tree::ends(&self.parents);
     }

@@ -136,6 +136,8 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         supports: vec![Vec::new()],
         jconst: Vec::new(),
         body: Vec::new(),
+        body_pl: Vec::new(),
+        axis_pl: Vec::new(),
         crb_flow: Vec::new(),
         subtree_end: Vec::new(),
     };
