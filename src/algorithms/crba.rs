@@ -332,7 +332,8 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
     up: bool,
     Fs: &mut [[f64; 6]],
     mut out: MOut,
-) -> Crb {
+    yp: &mut Crb,
+) {
     let F = Fast::<K, PK, D, Q, TA>::column(Y);
     let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
     let (M0, Mk) = out.split();
@@ -343,7 +344,7 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
             *m = x[3 + K];
             *r = *m;
         }
-        return *Y;
+        return;
     }
     let jo = Fast::<K, PK, D, Q, TA>::new(jc, sc);
     *F0 = col_to(&jo.act(&F));
@@ -352,7 +353,7 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
         *r = *m;
         *x = col_to(&jo.act(&col_of(x)));
     }
-    jo.to_parent(Y)
+    *yp = jo.to_parent(Y);
 }
 
 /// [`node_fast`] for a prismatic joint along the unit axis `a` (any
@@ -363,7 +364,7 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
 /// same rotation and shift as a revolute fast path (the Panda's fingers).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), Y: &Crb, up: bool, Fs: &mut [[f64; 6]], mut out: MOut) -> Crb {
+fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), Y: &Crb, up: bool, Fs: &mut [[f64; 6]], mut out: MOut, yp: &mut Crb) {
     let h = Y.h;
     let F = Col { f: [Y.m * a[0], Y.m * a[1], Y.m * a[2]], n: [h[1] * a[2] - h[2] * a[1], h[2] * a[0] - h[0] * a[2], h[0] * a[1] - h[1] * a[0]] };
     let proj = |x: &[f64; 6]| a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
@@ -376,7 +377,7 @@ fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), 
             *m = proj(x);
             *r = *m;
         }
-        return *Y;
+        return;
     }
     let jo = Fast::<K, 0, false, false, 3> { s, c, ps: 0.0, pc: 1.0, qs: 0.0, qc: 0.0, t };
     *F0 = col_to(&jo.act(&F));
@@ -385,28 +386,29 @@ fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), 
         *r = *m;
         *x = col_to(&jo.act(&col_of(x)));
     }
-    jo.to_parent(Y)
+    *yp = jo.to_parent(Y);
 }
 
 /// A joint without a revolute fast path: [`node_prismatic`] for a
 /// prismatic joint whose placement rotation is about a coordinate axis,
 /// else [`node_general`]; `liMi[i]` was set by `set_rotation`.
 #[inline(always)]
-fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], out: MOut) -> Crb {
+#[allow(clippy::too_many_arguments)]
+fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], out: MOut, yp: &mut Crb) {
     let jc = &model.jconst[i];
     if jc.revolute {
-        return node_general(model, liMi, i, Y, up, Fs, out);
+        return node_general(model, liMi, i, Y, up, Fs, out, yp);
     }
     let S = model.joints[i].motion_subspace();
     let a = [S.v.x, S.v.y, S.v.z];
     let tr = liMi[i].translation;
     let t = [tr.x, tr.y, tr.z];
     match jc.pl_rot {
-        Rot3::Identity => node_prismatic::<0>(a, t, (0.0, 1.0), Y, up, Fs, out),
-        Rot3::X(s, c) => node_prismatic::<0>(a, t, (s, c), Y, up, Fs, out),
-        Rot3::Y(s, c) => node_prismatic::<1>(a, t, (s, c), Y, up, Fs, out),
-        Rot3::Z(s, c) => node_prismatic::<2>(a, t, (s, c), Y, up, Fs, out),
-        Rot3::General(_) => node_general(model, liMi, i, Y, up, Fs, out),
+        Rot3::Identity => node_prismatic::<0>(a, t, (0.0, 1.0), Y, up, Fs, out, yp),
+        Rot3::X(s, c) => node_prismatic::<0>(a, t, (s, c), Y, up, Fs, out, yp),
+        Rot3::Y(s, c) => node_prismatic::<1>(a, t, (s, c), Y, up, Fs, out, yp),
+        Rot3::Z(s, c) => node_prismatic::<2>(a, t, (s, c), Y, up, Fs, out, yp),
+        Rot3::General(_) => node_general(model, liMi, i, Y, up, Fs, out, yp),
     }
 }
 
@@ -421,7 +423,8 @@ fn node_general(
     up: bool,
     Fs: &mut [[f64; 6]],
     mut out: MOut,
-) -> Crb {
+    yp: &mut Crb,
+) {
     let jm = &model.joints[i];
     let y = Y.to_origin();
     let X = &liMi[i];
@@ -436,7 +439,9 @@ fn node_general(
         *r = *m;
         *x = col_to(&from_force(&if up { X.act_force(&f) } else { f }));
     }
-    if up { Crb::from_origin(&y.transformed(X)) } else { *Y }
+    if up {
+        *yp = Crb::from_origin(&y.transformed(X));
+    }
 }
 
 fn to_force(F: &Col) -> Force {
@@ -509,6 +514,7 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     let n = model.njoints;
     let nv = model.nv;
     let mut carry = Crb { m: 0.0, h: [0.0; 3], I: [0.0; 6] };
+    let mut share = carry;
     let M = data.M.as_mut_slice();
     for i in (1..n).rev() {
         let flow = model.crb_flow[i];
@@ -517,10 +523,13 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
         let end = model.subtree_end[i];
         let up = p > 0;
         let ci = i - 1;
-        let Yp = if !jc.revolute && end == i + 1 {
+        // Y's share of the parent's composite inertia: straight into `carry`
+        // when the parent is the next joint.
+        let carried = flow & tree::CARRY_OUT != 0;
+        if !jc.revolute && end == i + 1 {
             // A leaf prismatic joint: its inertia is its body's.
             data.Ycrb[i] = model.body[i];
-            node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci])
+            *(if carried { &mut carry } else { &mut share }) = node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci]);
         } else {
             let mut Y = Crb::from_origin(&model.body[i]);
             if flow & tree::CARRY_IN != 0 {
@@ -530,28 +539,28 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
                 Y.add(&Crb::from_origin(&data.Ycrb[i]));
             }
             data.Ycrb[i] = Y.to_origin();
-            let sc = joint_rotation(model, &mut data.liMi, i, jc, q[ci]);
+            // A root joint's columns stay in its frame: no rotation needed.
+            let sc = if up { joint_rotation(model, &mut data.liMi, i, jc, q[ci]) } else { (0.0, 1.0) };
             // Column i of M from the diagonal down, and row i right of it.
             let (left, right) = M.split_at_mut((ci + 1) * nv);
             let out = MOut { col: &mut left[ci * nv + ci..ci * nv + end - 1], row: right.get_mut(ci..).unwrap_or(&mut []), nv };
             let Fs = &mut data.crb_F[i..end];
+            let yp = if carried { &mut carry } else { &mut share };
             dispatch!(
                 jc.code,
                 jc.pl_quarter != 0.0,
                 jc.t_axis,
-                node_fast(jc, sc, &Y, up, Fs, out),
-                node_other(model, &data.liMi, i, &Y, up, Fs, out)
-            )
-        };
-        if !up {
+                node_fast(jc, sc, &Y, up, Fs, out, yp),
+                node_other(model, &data.liMi, i, &Y, up, Fs, out, yp)
+            );
+        }
+        if !up || carried {
             continue;
         }
-        if flow & tree::CARRY_OUT != 0 {
-            carry = Yp;
-        } else if flow & tree::MEM_FIRST != 0 {
-            data.Ycrb[p] = Yp.to_origin();
+        if flow & tree::MEM_FIRST != 0 {
+            data.Ycrb[p] = share.to_origin();
         } else {
-            data.Ycrb[p].add_assign(&Yp.to_origin());
+            data.Ycrb[p].add_assign(&share.to_origin());
         }
     }
     Ok(())
