@@ -10,6 +10,7 @@
 
 use nalgebra::{Matrix6xX, Vector3};
 
+use super::kinematics::fk_step_placement;
 use super::{forward_kinematics, ReferenceFrame};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, Model};
@@ -65,8 +66,9 @@ pub(crate) fn fill_joint_jacobians(model: &Model, data: &mut Data) {
 }
 
 /// The Jacobian of frame `frame` in `rf`, written into `J` (6×nv). Reads
-/// `data.oMi` only, so [`forward_kinematics`] must have run for the current
-/// q. Errors if `J` has the wrong number of columns.
+/// `data.oMi` of the joints supporting the frame only, so
+/// [`forward_kinematics`] must have run for the current q. Errors if `J`
+/// has the wrong number of columns.
 pub fn frame_jacobian(
     model: &Model,
     data: &Data,
@@ -78,10 +80,18 @@ pub fn frame_jacobian(
         return Err(Error::SizeMismatch { what: "Jacobian columns", got: J.ncols(), expected: model.nv });
     }
     let f = model.frames.get(frame).ok_or_else(|| Error::UnknownFrame { name: format!("#{frame}") })?;
-    J.as_mut_slice().fill(0.0);
-    let oMf_t = data.oMi[f.parent].act_point(&f.placement.translation);
-    let oRf = data.oMi[f.parent].rotation * f.placement.rotation;
-    for &j in &model.supports[f.parent] {
+    let oMp = &data.oMi[f.parent];
+    let oMf_t = oMp.act_point(&f.placement.translation);
+    let oRf = oMp.rotation * f.placement.rotation;
+    let supports = &model.supports[f.parent];
+    let J = J.as_mut_slice();
+    let mut next = supports.iter().copied().peekable();
+    for (c, col) in J.chunks_exact_mut(6).enumerate() {
+        let j = c + 1;
+        if next.next_if_eq(&j).is_none() {
+            col.fill(0.0);
+            continue;
+        }
         let z = world_axis(model, data, j);
         let (mut lin, mut ang) = if model.jconst[j].revolute {
             (z.cross(&(oMf_t - data.oMi[j].translation)), z)
@@ -99,14 +109,15 @@ pub fn frame_jacobian(
                 lin += oMf_t.cross(&ang);
             }
         }
-        let mut col = J.column_mut(j - 1);
-        col.fixed_rows_mut::<3>(0).copy_from(&lin);
-        col.fixed_rows_mut::<3>(3).copy_from(&ang);
+        col.copy_from_slice(&[lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]);
     }
     Ok(())
 }
 
-/// Forward kinematics for `q`, then the Jacobian of `frame` in `rf`.
+/// Forward kinematics of the joints supporting `frame` for `q` (as
+/// Pinocchio's `computeFrameJacobian`: `data.oMi` of those joints only; not
+/// `data.liMi`, `data.jsc` nor the other joints), then the Jacobian of
+/// `frame` in `rf`.
 pub fn compute_frame_jacobian(
     model: &Model,
     data: &mut Data,
@@ -115,6 +126,10 @@ pub fn compute_frame_jacobian(
     rf: ReferenceFrame,
     J: &mut Matrix6xX<f64>,
 ) -> Result<()> {
-    forward_kinematics(model, data, q)?;
+    model.check_vector("q", q)?;
+    let f = model.frames.get(frame).ok_or_else(|| Error::UnknownFrame { name: format!("#{frame}") })?;
+    for &j in &model.supports[f.parent] {
+        fk_step_placement(model, data, j, q[j - 1]);
+    }
     frame_jacobian(model, data, frame, rf, J)
 }

@@ -46,44 +46,92 @@ pub(crate) fn axis_matrix<const K: usize>(s: f64, c: f64) -> Matrix3<f64> {
     out
 }
 
-/// Fast forward-kinematics step: revolute about axis K, placement rotation
-/// the identity (`PID`) or about axis PK.
+/// `m · Rot(axis K, ±π/2)` (sine +1, or −1 when `NEG`): moves two
+/// columns, one negated.
 #[inline(always)]
-fn fk_fast<const K: usize, const PK: usize, const PID: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
-    let jc = &model.jconst[i];
-    let p = model.parents[i];
-    let (s, c) = sin_cos(qi);
-    let (ps, pc) = jc.pl_sc;
-    let t = jc.pl_t;
-    let liR = if PID { axis_matrix::<K>(s, c) } else { rot_cols::<K>(&axis_matrix::<PK>(ps, pc), s, c) };
-    let oMp = &data.oMi[p];
-    let oRpl = if PID { oMp.rotation } else { rot_cols::<PK>(&oMp.rotation, ps, pc) };
-    let oR = rot_cols::<K>(&oRpl, s, c);
-    let oT = crate::spatial::mat3_vec(&oMp.rotation, &t) + oMp.translation;
-    data.oMi[i] = Se3::new(oR, oT);
-    data.liMi[i] = Se3::new(liR, t);
-    data.jsc[i] = (s, c);
+pub(crate) fn quarter_cols<const K: usize, const NEG: bool>(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let i = (K + 1) % 3;
+    let j = (K + 2) % 3;
+    let mut out = *m;
+    for r in 0..3 {
+        let (a, b) = (m[(r, i)], m[(r, j)]);
+        // c = 0, s = σ: column i ← σ·column j, column j ← −σ·column i.
+        out[(r, i)] = if NEG { -b } else { b };
+        out[(r, j)] = if NEG { a } else { -a };
+    }
+    out
 }
+
+/// `oRp · t + oTp`: the joint origin in the world, with the placement
+/// translation along one axis (`t_kind` 0–2) or zero (4) taking one
+/// column or none.
+#[inline(always)]
+fn parent_point(t_kind: u8, oMp: &Se3, t: &Vector3<f64>) -> Vector3<f64> {
+    let r = &oMp.rotation;
+    match t_kind {
+        4 => oMp.translation,
+        k @ 0..=2 => {
+            let k = k as usize;
+            Vector3::new(r[(0, k)] * t[k], r[(1, k)] * t[k], r[(2, k)] * t[k]) + oMp.translation
+        }
+        _ => crate::spatial::mat3_vec(r, t) + oMp.translation,
+    }
+}
+
+/// Runs `$e` with the type `$T` the fast path of kinematic code `$code`
+/// (`JointConst::kin`), or evaluates `$general`.
+macro_rules! kin_match {
+    ($code:expr, $T:ident => $e:expr, _ => $general:expr) => {{
+        #[allow(unused_imports)]
+        use $crate::algorithms::kinematics::{FastJoint, PrismJoint};
+        match $code {
+            1 => { type $T = FastJoint<0, 0, 0>; $e }
+            2 => { type $T = FastJoint<0, 1, 1>; $e }
+            3 => { type $T = FastJoint<0, 2, 1>; $e }
+            4 => { type $T = FastJoint<0, 1, 2>; $e }
+            5 => { type $T = FastJoint<0, 1, 3>; $e }
+            6 => { type $T = FastJoint<0, 2, 2>; $e }
+            7 => { type $T = FastJoint<0, 2, 3>; $e }
+            8 => { type $T = FastJoint<1, 1, 0>; $e }
+            9 => { type $T = FastJoint<1, 2, 1>; $e }
+            10 => { type $T = FastJoint<1, 0, 1>; $e }
+            11 => { type $T = FastJoint<1, 2, 2>; $e }
+            12 => { type $T = FastJoint<1, 2, 3>; $e }
+            13 => { type $T = FastJoint<1, 0, 2>; $e }
+            14 => { type $T = FastJoint<1, 0, 3>; $e }
+            15 => { type $T = FastJoint<2, 2, 0>; $e }
+            16 => { type $T = FastJoint<2, 0, 1>; $e }
+            17 => { type $T = FastJoint<2, 1, 1>; $e }
+            18 => { type $T = FastJoint<2, 0, 2>; $e }
+            19 => { type $T = FastJoint<2, 0, 3>; $e }
+            20 => { type $T = FastJoint<2, 1, 2>; $e }
+            21 => { type $T = FastJoint<2, 1, 3>; $e }
+            22 => { type $T = PrismJoint<0, 0>; $e }
+            23 => { type $T = PrismJoint<0, 1>; $e }
+            24 => { type $T = PrismJoint<0, 2>; $e }
+            25 => { type $T = PrismJoint<1, 0>; $e }
+            26 => { type $T = PrismJoint<1, 1>; $e }
+            27 => { type $T = PrismJoint<1, 2>; $e }
+            28 => { type $T = PrismJoint<2, 0>; $e }
+            29 => { type $T = PrismJoint<2, 1>; $e }
+            30 => { type $T = PrismJoint<2, 2>; $e }
+            _ => $general,
+        }
+    }};
+}
+pub(crate) use kin_match;
 
 /// One forward-kinematics step for joint `i` at coordinate `qi`: writes
 /// `data.jsc[i]`, `data.liMi[i]`, `data.oMi[i]`.
 #[inline(always)]
 pub(crate) fn fk_step(model: &Model, data: &mut Data, i: usize, qi: f64) {
-    match model.jconst[i].code {
-        1 => fk_fast::<0, 0, false>(model, data, i, qi),
-        2 => fk_fast::<0, 1, false>(model, data, i, qi),
-        3 => fk_fast::<0, 2, false>(model, data, i, qi),
-        4 => fk_fast::<0, 0, true>(model, data, i, qi),
-        5 => fk_fast::<1, 0, false>(model, data, i, qi),
-        6 => fk_fast::<1, 1, false>(model, data, i, qi),
-        7 => fk_fast::<1, 2, false>(model, data, i, qi),
-        8 => fk_fast::<1, 0, true>(model, data, i, qi),
-        9 => fk_fast::<2, 0, false>(model, data, i, qi),
-        10 => fk_fast::<2, 1, false>(model, data, i, qi),
-        11 => fk_fast::<2, 2, false>(model, data, i, qi),
-        12 => fk_fast::<2, 0, true>(model, data, i, qi),
-        _ => fk_general(model, data, i, qi),
-    }
+    kin_match!(model.jconst[i].kin, T => T::fk::<true>(model, data, i, qi), _ => fk_general(model, data, i, qi))
+}
+
+/// [`fk_step`] writing `data.oMi[i]` only (not `liMi`, `jsc`).
+#[inline(always)]
+pub(crate) fn fk_step_placement(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    kin_match!(model.jconst[i].kin, T => T::fk::<false>(model, data, i, qi), _ => fk_general(model, data, i, qi))
 }
 
 /// Forward-kinematics step without fast paths.
@@ -294,34 +342,113 @@ fn rot_axis<const K: usize, const TR: bool>(x: &Vector3<f64>, s: f64, c: f64) ->
     out
 }
 
-/// A revolute joint about coordinate axis K whose placement rotation is the
-/// identity (`PID`) or about coordinate axis PK.
+/// The placement rotation of a [`FastJoint`] applied to a vector (`TR`:
+/// its transpose): none (`Q = 0`), about axis PK by (ps, pc) (`Q = 1`), or
+/// a quarter turn about PK of sine +1 (`Q = 2`) or −1 (`Q = 3`).
+#[inline(always)]
+fn rot_pl<const PK: usize, const Q: u8, const TR: bool>(x: &Vector3<f64>, ps: f64, pc: f64) -> Vector3<f64> {
+    match Q {
+        0 => *x,
+        1 => rot_axis::<PK, TR>(x, ps, pc),
+        _ => {
+            let i = (PK + 1) % 3;
+            let j = (PK + 2) % 3;
+            let mut out = *x;
+            // c = 0, s = σ: out_i = −σ x_j, out_j = σ x_i.
+            if (Q == 3) != TR {
+                out[i] = x[j];
+                out[j] = -x[i];
+            } else {
+                out[i] = -x[j];
+                out[j] = x[i];
+            }
+            out
+        }
+    }
+}
+
+/// `R I Rᵀ` for a quarter turn about axis K of sine +1 or −1 (`NEG`): moves
+/// entries, some negated.
+#[inline(always)]
+fn congruence_quarter<const K: usize, const NEG: bool>(m: &Matrix3<f64>) -> Matrix3<f64> {
+    let i = (K + 1) % 3;
+    let j = (K + 2) % 3;
+    let (ii, jj, ij, ik, jk) = (m[(i, i)], m[(j, j)], m[(i, j)], m[(i, K)], m[(j, K)]);
+    let mut out = *m;
+    out[(i, i)] = jj;
+    out[(j, j)] = ii;
+    out[(i, j)] = -ij;
+    out[(j, i)] = -ij;
+    let (nik, njk) = if NEG { (jk, -ik) } else { (-jk, ik) };
+    out[(i, K)] = nik;
+    out[(K, i)] = nik;
+    out[(j, K)] = njk;
+    out[(K, j)] = njk;
+    out
+}
+
+/// A revolute joint about coordinate axis K whose `liMi` rotation is
+/// Rot_K(θ) (`Q = 0`: the placement rotation is the identity or about K
+/// itself, θ = q + its angle, and `data.jsc` holds sin θ, cos θ) or
+/// Rot_PK(placement)·Rot_K(q), the placement rotation about axis PK ≠ K by
+/// any angle (`Q = 1`) or a quarter turn of sine +1 (`Q = 2`) or −1 (`Q = 3`).
 #[derive(Clone, Copy)]
-pub(crate) struct FastJoint<const K: usize, const PK: usize, const PID: bool> {
+pub(crate) struct FastJoint<const K: usize, const PK: usize, const Q: u8> {
     s: f64,
     c: f64,
     ps: f64,
     pc: f64,
 }
 
-impl<const K: usize, const PK: usize, const PID: bool> FastJoint<K, PK, PID> {
+impl<const K: usize, const PK: usize, const Q: u8> FastJoint<K, PK, Q> {
     #[inline(always)]
     pub(crate) fn new(model: &Model, data: &Data, i: usize) -> Self {
         let (s, c) = data.jsc[i];
         let (ps, pc) = model.jconst[i].pl_sc;
         Self { s, c, ps, pc }
     }
+
+    /// Forward-kinematics step: `data.oMi[i]`, and with `LI` `data.liMi[i]`
+    /// and `data.jsc[i]`.
+    #[inline(always)]
+    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
+        let jc = &model.jconst[i];
+        let p = model.parents[i];
+        let (s, c) = if Q == 0 { sin_cos(qi + jc.pl_theta) } else { sin_cos(qi) };
+        let (ps, pc) = jc.pl_sc;
+        let t = jc.pl_t;
+        let oMp = &data.oMi[p];
+        let oRpl = match Q {
+            0 => oMp.rotation,
+            1 => rot_cols::<PK>(&oMp.rotation, ps, pc),
+            2 => quarter_cols::<PK, false>(&oMp.rotation),
+            _ => quarter_cols::<PK, true>(&oMp.rotation),
+        };
+        let oR = rot_cols::<K>(&oRpl, s, c);
+        let oT = parent_point(jc.t_kind, oMp, &t);
+        data.oMi[i] = Se3::new(oR, oT);
+        if LI {
+            let liR = match Q {
+                0 => axis_matrix::<K>(s, c),
+                1 => rot_cols::<K>(&axis_matrix::<PK>(ps, pc), s, c),
+                2 => rot_cols::<K>(&quarter_cols::<PK, false>(&Matrix3::identity()), s, c),
+                _ => rot_cols::<K>(&quarter_cols::<PK, true>(&Matrix3::identity()), s, c),
+            };
+            data.liMi[i] = Se3::new(liR, t);
+            data.jsc[i] = (s, c);
+        }
+    }
 }
 
-impl<const K: usize, const PK: usize, const PID: bool> JointOps for FastJoint<K, PK, PID> {
+impl<const K: usize, const PK: usize, const Q: u8> JointOps for FastJoint<K, PK, Q> {
     #[inline(always)]
     fn rot(&self, x: &Vector3<f64>) -> Vector3<f64> {
         let y = rot_axis::<K, false>(x, self.s, self.c);
-        if PID { y } else { rot_axis::<PK, false>(&y, self.ps, self.pc) }
+        rot_pl::<PK, Q, false>(&y, self.ps, self.pc)
     }
     #[inline(always)]
     fn rot_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        let y = if PID { *x } else { rot_axis::<PK, true>(x, self.ps, self.pc) };
+        let y = rot_pl::<PK, Q, true>(x, self.ps, self.pc);
         rot_axis::<K, true>(&y, self.s, self.c)
     }
     #[inline(always)]
@@ -349,15 +476,13 @@ impl<const K: usize, const PK: usize, const PID: bool> JointOps for FastJoint<K,
     fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia {
         let h = rot_axis::<K, false>(&y.h, self.s, self.c);
         let I = congruence_axis::<K>(&y.I, self.s, self.c);
-        if PID {
-            OriginInertia { m: y.m, h, I }
-        } else {
-            OriginInertia {
-                m: y.m,
-                h: rot_axis::<PK, false>(&h, self.ps, self.pc),
-                I: congruence_axis::<PK>(&I, self.ps, self.pc),
-            }
-        }
+        let (h, I) = match Q {
+            0 => (h, I),
+            1 => (rot_axis::<PK, false>(&h, self.ps, self.pc), congruence_axis::<PK>(&I, self.ps, self.pc)),
+            2 => (rot_pl::<PK, Q, false>(&h, 0.0, 0.0), congruence_quarter::<PK, false>(&I)),
+            _ => (rot_pl::<PK, Q, false>(&h, 0.0, 0.0), congruence_quarter::<PK, true>(&I)),
+        };
+        OriginInertia { m: y.m, h, I }
     }
     #[inline(always)]
     fn inertia_times_s(&self, y: &OriginInertia) -> crate::spatial::Force {
@@ -368,6 +493,92 @@ impl<const K: usize, const PK: usize, const PID: bool> JointOps for FastJoint<K,
         f[i] = -y.h[j];
         f[j] = y.h[i];
         crate::spatial::Force { f, n: y.I.column(K).into_owned() }
+    }
+}
+
+/// A prismatic joint along ±e_A whose placement rotation is about axis P
+/// (the identity: P = 0 with angle 0): `liMi` = (Rot_P, t + q·d), with d
+/// the axis in the parent frame (`JointConst::pr_dir`).
+#[derive(Clone, Copy)]
+pub(crate) struct PrismJoint<const A: usize, const P: usize> {
+    ps: f64,
+    pc: f64,
+    sign: f64,
+}
+
+impl<const A: usize, const P: usize> PrismJoint<A, P> {
+    #[inline(always)]
+    pub(crate) fn new(model: &Model, _data: &Data, i: usize) -> Self {
+        let jc = &model.jconst[i];
+        Self { ps: jc.pl_sc.0, pc: jc.pl_sc.1, sign: jc.pr_sign }
+    }
+
+    /// Forward-kinematics step: `data.oMi[i]`, and with `LI` `data.liMi[i]`
+    /// and `data.jsc[i]`.
+    #[inline(always)]
+    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
+        let jc = &model.jconst[i];
+        let p = model.parents[i];
+        let (ps, pc) = jc.pl_sc;
+        let t = jc.pl_t + jc.pr_dir * qi;
+        let oMp = &data.oMi[p];
+        let oR = rot_cols::<P>(&oMp.rotation, ps, pc);
+        let oT = crate::spatial::mat3_vec(&oMp.rotation, &t) + oMp.translation;
+        data.oMi[i] = Se3::new(oR, oT);
+        if LI {
+            data.liMi[i] = Se3::new(axis_matrix::<P>(ps, pc), t);
+            data.jsc[i] = (0.0, 1.0);
+        }
+    }
+}
+
+impl<const A: usize, const P: usize> JointOps for PrismJoint<A, P> {
+    #[inline(always)]
+    fn rot(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        rot_axis::<P, false>(x, self.ps, self.pc)
+    }
+    #[inline(always)]
+    fn rot_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        rot_axis::<P, true>(x, self.ps, self.pc)
+    }
+    #[inline(always)]
+    fn add_motion(&self, m: &mut Motion, q: f64) {
+        m.v[A] += self.sign * q;
+    }
+    #[inline(always)]
+    fn cross_motion(&self, m: &Motion, q: f64) -> Motion {
+        // (v, w) × (σq e_A, 0) = (w × σq e_A, 0).
+        let i = (A + 1) % 3;
+        let j = (A + 2) % 3;
+        let sq = self.sign * q;
+        let mut v = Vector3::zeros();
+        v[i] = m.w[j] * sq;
+        v[j] = -m.w[i] * sq;
+        Motion { v, w: Vector3::zeros() }
+    }
+    #[inline(always)]
+    fn project(&self, f: &crate::spatial::Force) -> f64 {
+        self.sign * f.f[A]
+    }
+    #[inline(always)]
+    fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia {
+        OriginInertia {
+            m: y.m,
+            h: rot_axis::<P, false>(&y.h, self.ps, self.pc),
+            I: congruence_axis::<P>(&y.I, self.ps, self.pc),
+        }
+    }
+    #[inline(always)]
+    fn inertia_times_s(&self, y: &OriginInertia) -> crate::spatial::Force {
+        // f = m σ e_A, n = h × σ e_A.
+        let i = (A + 1) % 3;
+        let j = (A + 2) % 3;
+        let mut f = Vector3::zeros();
+        let mut n = Vector3::zeros();
+        f[A] = y.m * self.sign;
+        n[i] = y.h[j] * self.sign;
+        n[j] = -y.h[i] * self.sign;
+        crate::spatial::Force { f, n }
     }
 }
 
@@ -417,27 +628,13 @@ impl JointOps for GenJoint<'_> {
 }
 
 /// Runs `$body` with `$j` bound to the [`JointOps`] of joint `$i`: a
-/// [`FastJoint`] specialised at compile time when the joint has a fast path
-/// (`jconst[i].code`), else a [`GenJoint`]. Needs `data.jsc[i]` and
-/// `data.liMi[i]` for the current q.
+/// [`FastJoint`] or [`PrismJoint`] specialised at compile time when the
+/// joint has a fast path (`jconst[i].kin`, see [`kin_match!`]), else a
+/// [`GenJoint`]. Needs `data.jsc[i]` and `data.liMi[i]` for the current q.
 macro_rules! with_joint {
     ($model:expr, $data:expr, $i:expr, |$j:ident| $body:block) => {{
-        use $crate::algorithms::kinematics::{FastJoint, GenJoint};
-        match $model.jconst[$i].code {
-            1 => { let $j = FastJoint::<0, 0, false>::new($model, $data, $i); $body }
-            2 => { let $j = FastJoint::<0, 1, false>::new($model, $data, $i); $body }
-            3 => { let $j = FastJoint::<0, 2, false>::new($model, $data, $i); $body }
-            4 => { let $j = FastJoint::<0, 0, true>::new($model, $data, $i); $body }
-            5 => { let $j = FastJoint::<1, 0, false>::new($model, $data, $i); $body }
-            6 => { let $j = FastJoint::<1, 1, false>::new($model, $data, $i); $body }
-            7 => { let $j = FastJoint::<1, 2, false>::new($model, $data, $i); $body }
-            8 => { let $j = FastJoint::<1, 0, true>::new($model, $data, $i); $body }
-            9 => { let $j = FastJoint::<2, 0, false>::new($model, $data, $i); $body }
-            10 => { let $j = FastJoint::<2, 1, false>::new($model, $data, $i); $body }
-            11 => { let $j = FastJoint::<2, 2, false>::new($model, $data, $i); $body }
-            12 => { let $j = FastJoint::<2, 0, true>::new($model, $data, $i); $body }
-            _ => { let $j = GenJoint::new($model, $data, $i); $body }
-        }
+        use $crate::algorithms::kinematics::GenJoint;
+        $crate::algorithms::kinematics::kin_match!($model.jconst[$i].kin, T => { let $j = T::new($model, $data, $i); $body }, _ => { let $j = GenJoint::new($model, $data, $i); $body })
     }};
 }
 pub(crate) use with_joint;
