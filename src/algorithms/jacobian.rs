@@ -10,10 +10,10 @@
 
 use nalgebra::{Matrix6xX, Vector3};
 
-use super::kinematics::fk_step_placement;
+use super::kinematics::{fk_step_placement, Kin};
 use super::{forward_kinematics, ReferenceFrame};
 use crate::error::{Error, Result};
-use crate::model::{Data, FrameId, Model};
+use crate::model::{Data, Frame, FrameId, Model};
 use crate::spatial::Motion;
 
 /// World direction of joint j's axis: a column of `oMi[j].rotation` for a
@@ -80,38 +80,49 @@ pub fn frame_jacobian(
         return Err(Error::SizeMismatch { what: "Jacobian columns", got: J.ncols(), expected: model.nv });
     }
     let f = model.frames.get(frame).ok_or_else(|| Error::UnknownFrame { name: format!("#{frame}") })?;
-    let oMp = &data.oMi[f.parent];
+    match rf {
+        ReferenceFrame::LocalWorldAligned => fill_frame_jacobian::<0>(model, data, f, J),
+        ReferenceFrame::Local => fill_frame_jacobian::<1>(model, data, f, J),
+        ReferenceFrame::World => fill_frame_jacobian::<2>(model, data, f, J),
+    }
+    Ok(())
+}
+
+/// [`frame_jacobian`] for `RF` = 0 (local world aligned), 1 (local), 2
+/// (world). Column j: the twist of the frame for a unit rate of joint j.
+#[inline(always)]
+fn fill_frame_jacobian<const RF: u8>(model: &Model, data: &Data, f: &Frame, J: &mut Matrix6xX<f64>) {
+    let n = model.njoints;
+    let oMi = &data.oMi[..n];
+    let jconst = &model.jconst[..n];
+    let oMp = &oMi[f.parent];
     let oMf_t = oMp.act_point(&f.placement.translation);
     let oRf = oMp.rotation * f.placement.rotation;
-    let supports = &model.supports[f.parent];
-    let J = J.as_mut_slice();
-    let mut next = supports.iter().copied().peekable();
-    for (c, col) in J.chunks_exact_mut(6).enumerate() {
+    let mut next = model.supports[f.parent].iter().copied().peekable();
+    for (c, col) in J.as_mut_slice().chunks_exact_mut(6).enumerate() {
         let j = c + 1;
         if next.next_if_eq(&j).is_none() {
             col.fill(0.0);
             continue;
         }
-        let z = world_axis(model, data, j);
-        let (mut lin, mut ang) = if model.jconst[j].revolute {
-            (z.cross(&(oMf_t - data.oMi[j].translation)), z)
-        } else {
-            (z, Vector3::zeros())
+        let (oMj, jc) = (&oMi[j], &jconst[j]);
+        let z = match jc.axis_k {
+            k @ 0..=2 => {
+                let r = &oMj.rotation.as_slice()[3 * k..3 * k + 3];
+                Vector3::new(r[0], r[1], r[2])
+            }
+            _ => oMj.rotation * model.joints[j].axis.vector(),
         };
-        match rf {
-            ReferenceFrame::LocalWorldAligned => {}
-            ReferenceFrame::Local => {
-                lin = oRf.tr_mul(&lin);
-                ang = oRf.tr_mul(&ang);
-            }
-            ReferenceFrame::World => {
-                // Velocity of the point at the world origin.
-                lin += oMf_t.cross(&ang);
-            }
+        let (mut lin, mut ang) = if jc.revolute { (z.cross(&(oMf_t - oMj.translation)), z) } else { (z, Vector3::zeros()) };
+        if RF == 1 {
+            lin = oRf.tr_mul(&lin);
+            ang = oRf.tr_mul(&ang);
+        } else if RF == 2 {
+            // Velocity of the point at the world origin.
+            lin += oMf_t.cross(&ang);
         }
         col.copy_from_slice(&[lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]);
     }
-    Ok(())
 }
 
 /// Forward kinematics of the joints supporting `frame` for `q` (as
@@ -128,8 +139,9 @@ pub fn compute_frame_jacobian(
 ) -> Result<()> {
     model.check_vector("q", q)?;
     let f = model.frames.get(frame).ok_or_else(|| Error::UnknownFrame { name: format!("#{frame}") })?;
+    let mut k = Kin::new(&mut data.oMi, &mut data.liMi, &mut data.jsc, model.njoints);
     for &j in &model.supports[f.parent] {
-        fk_step_placement(model, data, j, q[j - 1]);
+        fk_step_placement(model, &mut k, j, q[j - 1]);
     }
     frame_jacobian(model, data, frame, rf, J)
 }

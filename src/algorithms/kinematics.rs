@@ -121,22 +121,52 @@ macro_rules! kin_match {
 }
 pub(crate) use kin_match;
 
+/// The placement buffers of [`Data`] borrowed apart from the rest, as
+/// slices (a per-joint loop then keeps their addresses and lengths in
+/// registers instead of reloading them after every store).
+pub(crate) struct Kin<'a> {
+    pub(crate) oMi: &'a mut [Se3],
+    pub(crate) liMi: &'a mut [Se3],
+    pub(crate) jsc: &'a mut [(f64, f64)],
+}
+
+impl<'a> Kin<'a> {
+    /// The buffers of joints `0..n`.
+    #[inline(always)]
+    pub(crate) fn new(oMi: &'a mut [Se3], liMi: &'a mut [Se3], jsc: &'a mut [(f64, f64)], n: usize) -> Self {
+        Kin { oMi: &mut oMi[..n], liMi: &mut liMi[..n], jsc: &mut jsc[..n] }
+    }
+}
+
+/// Read-only split borrows of what [`with_joint!`] reads (`jsc`, `liMi`).
+pub(crate) struct Joints<'a> {
+    pub(crate) liMi: &'a [Se3],
+    pub(crate) jsc: &'a [(f64, f64)],
+}
+
 /// One forward-kinematics step for joint `i` at coordinate `qi`: writes
 /// `data.jsc[i]`, `data.liMi[i]`, `data.oMi[i]`.
 #[inline(always)]
 pub(crate) fn fk_step(model: &Model, data: &mut Data, i: usize, qi: f64) {
-    kin_match!(model.jconst[i].kin, T => T::fk::<true>(model, data, i, qi), _ => fk_general(model, data, i, qi))
+    let n = model.njoints;
+    fk_step_k(model, &mut Kin::new(&mut data.oMi, &mut data.liMi, &mut data.jsc, n), i, qi)
 }
 
-/// [`fk_step`] writing `data.oMi[i]` only (not `liMi`, `jsc`).
+/// [`fk_step`] on split buffers.
 #[inline(always)]
-pub(crate) fn fk_step_placement(model: &Model, data: &mut Data, i: usize, qi: f64) {
-    kin_match!(model.jconst[i].kin, T => T::fk::<false>(model, data, i, qi), _ => fk_general(model, data, i, qi))
+pub(crate) fn fk_step_k(model: &Model, k: &mut Kin<'_>, i: usize, qi: f64) {
+    kin_match!(model.jconst[i].kin, T => T::fk::<true>(model, k, i, qi), _ => fk_general(model, k, i, qi))
+}
+
+/// [`fk_step_k`] writing `oMi[i]` only (not `liMi`, `jsc`).
+#[inline(always)]
+pub(crate) fn fk_step_placement(model: &Model, k: &mut Kin<'_>, i: usize, qi: f64) {
+    kin_match!(model.jconst[i].kin, T => T::fk::<false>(model, k, i, qi), _ => fk_general(model, k, i, qi))
 }
 
 /// Forward-kinematics step without fast paths.
 #[inline(never)]
-fn fk_general(model: &Model, data: &mut Data, i: usize, qi: f64) {
+fn fk_general(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
     let jc = &model.jconst[i];
     let p = model.parents[i];
     let (rq, tq, sc) = if jc.revolute {
@@ -402,8 +432,8 @@ pub(crate) struct FastJoint<const K: usize, const PK: usize, const Q: u8> {
 
 impl<const K: usize, const PK: usize, const Q: u8> FastJoint<K, PK, Q> {
     #[inline(always)]
-    pub(crate) fn new(model: &Model, data: &Data, i: usize) -> Self {
-        let (s, c) = data.jsc[i];
+    pub(crate) fn new(model: &Model, jsc: &[(f64, f64)], _liMi: &[Se3], i: usize) -> Self {
+        let (s, c) = jsc[i];
         let (ps, pc) = model.jconst[i].pl_sc;
         Self { s, c, ps, pc }
     }
@@ -411,7 +441,7 @@ impl<const K: usize, const PK: usize, const Q: u8> FastJoint<K, PK, Q> {
     /// Forward-kinematics step: `data.oMi[i]`, and with `LI` `data.liMi[i]`
     /// and `data.jsc[i]`.
     #[inline(always)]
-    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
         let jc = &model.jconst[i];
         let p = model.parents[i];
         let (s, c) = if Q == 0 { sin_cos(qi + jc.pl_theta) } else { sin_cos(qi) };
@@ -508,7 +538,7 @@ pub(crate) struct PrismJoint<const A: usize, const P: usize> {
 
 impl<const A: usize, const P: usize> PrismJoint<A, P> {
     #[inline(always)]
-    pub(crate) fn new(model: &Model, _data: &Data, i: usize) -> Self {
+    pub(crate) fn new(model: &Model, _jsc: &[(f64, f64)], _liMi: &[Se3], i: usize) -> Self {
         let jc = &model.jconst[i];
         Self { ps: jc.pl_sc.0, pc: jc.pl_sc.1, sign: jc.pr_sign }
     }
@@ -516,7 +546,7 @@ impl<const A: usize, const P: usize> PrismJoint<A, P> {
     /// Forward-kinematics step: `data.oMi[i]`, and with `LI` `data.liMi[i]`
     /// and `data.jsc[i]`.
     #[inline(always)]
-    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Data, i: usize, qi: f64) {
+    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
         let jc = &model.jconst[i];
         let p = model.parents[i];
         let (ps, pc) = jc.pl_sc;
@@ -591,8 +621,8 @@ pub(crate) struct GenJoint<'a> {
 
 impl<'a> GenJoint<'a> {
     #[inline(always)]
-    pub(crate) fn new(model: &'a Model, data: &Data, i: usize) -> Self {
-        Self { model, r: data.liMi[i].rotation, i }
+    pub(crate) fn new(model: &'a Model, _jsc: &[(f64, f64)], liMi: &[Se3], i: usize) -> Self {
+        Self { model, r: liMi[i].rotation, i }
     }
 }
 
@@ -634,7 +664,7 @@ impl JointOps for GenJoint<'_> {
 macro_rules! with_joint {
     ($model:expr, $data:expr, $i:expr, |$j:ident| $body:block) => {{
         use $crate::algorithms::kinematics::GenJoint;
-        $crate::algorithms::kinematics::kin_match!($model.jconst[$i].kin, T => { let $j = T::new($model, $data, $i); $body }, _ => { let $j = GenJoint::new($model, $data, $i); $body })
+        $crate::algorithms::kinematics::kin_match!($model.jconst[$i].kin, T => { let $j = T::new($model, &$data.jsc, &$data.liMi, $i); $body }, _ => { let $j = GenJoint::new($model, &$data.jsc, &$data.liMi, $i); $body })
     }};
 }
 pub(crate) use with_joint;

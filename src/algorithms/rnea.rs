@@ -9,7 +9,7 @@
 //! Writes `data.liMi`, `data.oMi`, `data.jsc`, `data.v`, `data.a_gf`,
 //! `data.f` and the result (`data.tau` or `data.nle`).
 
-use super::kinematics::{act_force, fk_step, inv_motion, with_joint, JointOps};
+use super::kinematics::{act_force, fk_step_k, inv_motion, with_joint, JointOps, Joints, Kin};
 use crate::error::Result;
 use crate::model::{Data, Model};
 use crate::spatial::Motion;
@@ -18,28 +18,34 @@ use crate::spatial::Motion;
 /// `a = None` means q̈ = 0.
 #[inline(always)]
 fn forward_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: Option<&[f64]>) {
-    data.v[0] = Motion::zero();
-    data.a_gf[0] = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
-    for i in 1..model.njoints {
-        fk_step(model, data, i, q[i - 1]);
-        let p = model.parents[i];
+    let n = model.njoints;
+    let Data { oMi, liMi, jsc, v: vs, a_gf, f: fs, .. } = data;
+    let mut k = Kin::new(oMi, liMi, jsc, n);
+    let (vs, a_gf, fs) = (&mut vs[..n], &mut a_gf[..n], &mut fs[..n]);
+    let (parents, body) = (&model.parents[..n], &model.body[..n]);
+    let (q, v) = (&q[..n - 1], &v[..n - 1]);
+    vs[0] = Motion::zero();
+    a_gf[0] = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
+    for i in 1..n {
+        fk_step_k(model, &mut k, i, q[i - 1]);
+        let p = parents[i];
         let qd = v[i - 1];
         let qdd = match a {
             Some(a) => a[i - 1],
             None => 0.0,
         };
-        let t = data.liMi[i].translation;
-        with_joint!(model, data, i, |j| {
-            let mut vi = inv_motion(&j, &t, &data.v[p]);
+        let t = k.liMi[i].translation;
+        with_joint!(model, k, i, |j| {
+            let mut vi = inv_motion(&j, &t, &vs[p]);
             j.add_motion(&mut vi, qd);
-            let mut ai = inv_motion(&j, &t, &data.a_gf[p]) + j.cross_motion(&vi, qd);
+            let mut ai = inv_motion(&j, &t, &a_gf[p]) + j.cross_motion(&vi, qd);
             if a.is_some() {
                 j.add_motion(&mut ai, qdd);
             }
-            let Y = &model.body[i];
-            data.f[i] = Y.mul_motion(&ai) + vi.cross_force(&Y.mul_motion(&vi));
-            data.v[i] = vi;
-            data.a_gf[i] = ai;
+            let Y = &body[i];
+            fs[i] = Y.mul_motion(&ai) + vi.cross_force(&Y.mul_motion(&vi));
+            vs[i] = vi;
+            a_gf[i] = ai;
         });
     }
 }
@@ -48,19 +54,21 @@ fn forward_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: Option<
 /// parents.
 #[inline(always)]
 fn backward_pass(model: &Model, data: &mut Data, nle: bool) {
-    for i in (1..model.njoints).rev() {
-        let p = model.parents[i];
-        let t = data.liMi[i].translation;
-        with_joint!(model, data, i, |j| {
-            let fi = data.f[i];
-            let tq = j.project(&fi);
-            if nle {
-                data.nle[i - 1] = tq;
-            } else {
-                data.tau[i - 1] = tq;
-            }
+    let n = model.njoints;
+    let Data { liMi, jsc, f: fs, nle: h, tau, .. } = data;
+    let (liMi, jsc, fs) = (&liMi[..n], &jsc[..n], &mut fs[..n]);
+    let out = if nle { h.as_mut_slice() } else { tau.as_mut_slice() };
+    let out = &mut out[..n - 1];
+    let parents = &model.parents[..n];
+    let k = Joints { liMi, jsc };
+    for i in (1..n).rev() {
+        let p = parents[i];
+        let t = liMi[i].translation;
+        with_joint!(model, k, i, |j| {
+            let fi = fs[i];
+            out[i - 1] = j.project(&fi);
             if p > 0 {
-                data.f[p] += act_force(&j, &t, &fi);
+                fs[p] += act_force(&j, &t, &fi);
             }
         });
     }
