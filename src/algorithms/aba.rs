@@ -13,7 +13,7 @@
 use nalgebra::{Matrix3, Matrix6, Vector6};
 
 use super::jacobian::fill_world_subspaces;
-use super::kinematics::fk_step;
+use super::kinematics::{fk_step_k, Kin};
 use crate::error::{Error, Result};
 use crate::model::{Data, Model};
 use crate::spatial::{skew, Motion, OriginInertia};
@@ -45,8 +45,12 @@ pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64]) ->
     let n = model.njoints;
     // Pass 1: kinematics, world velocities, bias accelerations c = v × Sq̇
     // (kept in oa_gf), world body inertias and bias forces v ×* (Y v).
-    for i in 1..n {
-        fk_step(model, data, i, q[i - 1]);
+    {
+        let mut k = Kin::new(&mut data.oMi, &mut data.liMi, &mut data.jsc, n);
+        let q = &q[..n - 1];
+        for i in 1..n {
+            fk_step_k(model, &mut k, i, q[i - 1]);
+        }
     }
     fill_world_subspaces(model, data);
     data.ov[0] = Motion::zero();

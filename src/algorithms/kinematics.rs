@@ -144,29 +144,52 @@ pub(crate) struct Joints<'a> {
     pub(crate) jsc: &'a [(f64, f64)],
 }
 
-/// One forward-kinematics step for joint `i` at coordinate `qi`: writes
-/// `data.jsc[i]`, `data.liMi[i]`, `data.oMi[i]`.
-#[inline(always)]
-pub(crate) fn fk_step(model: &Model, data: &mut Data, i: usize, qi: f64) {
-    let n = model.njoints;
-    fk_step_k(model, &mut Kin::new(&mut data.oMi, &mut data.liMi, &mut data.jsc, n), i, qi)
-}
+/// What a forward-kinematics step writes: everything (`oMi`, `liMi`,
+/// `jsc`).
+pub(crate) const FK_ALL: u8 = 0;
+/// Only the world placement `oMi` (the frame Jacobian).
+pub(crate) const FK_WORLD: u8 = 1;
+/// Only the joint's own `liMi` and `jsc` (the recursions in joint frames:
+/// RNEA, h, g, as Pinocchio's; they do not need `oMi`).
+pub(crate) const FK_LOCAL: u8 = 2;
 
-/// [`fk_step`] on split buffers.
+/// One forward-kinematics step for joint `i` at coordinate `qi`: writes
+/// `jsc[i]`, `liMi[i]`, `oMi[i]`.
 #[inline(always)]
 pub(crate) fn fk_step_k(model: &Model, k: &mut Kin<'_>, i: usize, qi: f64) {
-    kin_match!(model.jconst[i].kin, T => T::fk::<true>(model, k, i, qi), _ => fk_general(model, k, i, qi))
+    kin_match!(model.jconst[i].kin, T => T::fk::<FK_ALL>(model, k, i, qi), _ => fk_general(model, k, i, qi, true))
 }
 
 /// [`fk_step_k`] writing `oMi[i]` only (not `liMi`, `jsc`).
 #[inline(always)]
 pub(crate) fn fk_step_placement(model: &Model, k: &mut Kin<'_>, i: usize, qi: f64) {
-    kin_match!(model.jconst[i].kin, T => T::fk::<false>(model, k, i, qi), _ => fk_general(model, k, i, qi))
+    kin_match!(model.jconst[i].kin, T => T::fk::<FK_WORLD>(model, k, i, qi), _ => fk_general(model, k, i, qi, true))
 }
 
+/// The forward-kinematics step of joint `$i` at `$qi` writing what `$mode`
+/// says ([`FK_ALL`], [`FK_LOCAL`]), then `$body` with `$j` bound to the
+/// joint's [`JointOps`] (one dispatch on the joint kind for both; see
+/// [`with_joint!`]).
+macro_rules! fk_with_joint {
+    ($model:expr, $k:expr, $i:expr, $qi:expr, $mode:expr, |$j:ident| $body:block) => {{
+        use $crate::algorithms::kinematics::GenJoint;
+        $crate::algorithms::kinematics::kin_match!($model.jconst[$i].kin, T => {
+            T::fk::<{ $mode }>($model, &mut $k, $i, $qi);
+            let $j = T::new($model, &$k.jsc, &$k.liMi, $i);
+            $body
+        }, _ => {
+            $crate::algorithms::kinematics::fk_general($model, &mut $k, $i, $qi, $mode != $crate::algorithms::kinematics::FK_LOCAL);
+            let $j = GenJoint::new($model, &$k.jsc, &$k.liMi, $i);
+            $body
+        })
+    }};
+}
+pub(crate) use fk_with_joint;
+
 /// Forward-kinematics step without fast paths.
+/// `world = false` leaves `oMi[i]` alone.
 #[inline(never)]
-fn fk_general(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
+pub(crate) fn fk_general(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64, world: bool) {
     let jc = &model.jconst[i];
     let p = model.parents[i];
     let (rq, tq, sc) = if jc.revolute {
@@ -191,14 +214,15 @@ fn fk_general(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
             Some(t) => jc.pl_t + pl.mul_vec(&t),
         }),
     };
-    let oMi = if p == 0 {
-        Se3::new(liR, liT)
-    } else {
-        let oMp = &data.oMi[p];
-        let oR = rq.right_mul(&jc.pl_rot.right_mul(&oMp.rotation));
-        Se3::new(oR, crate::spatial::mat3_vec(&oMp.rotation, &liT) + oMp.translation)
-    };
-    data.oMi[i] = oMi;
+    if world {
+        data.oMi[i] = if p == 0 {
+            Se3::new(liR, liT)
+        } else {
+            let oMp = &data.oMi[p];
+            let oR = rq.right_mul(&jc.pl_rot.right_mul(&oMp.rotation));
+            Se3::new(oR, crate::spatial::mat3_vec(&oMp.rotation, &liT) + oMp.translation)
+        };
+    }
     data.liMi[i] = Se3::new(liR, liT);
     data.jsc[i] = sc;
 }
@@ -206,8 +230,11 @@ fn fk_general(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
 /// Placements of every joint for configuration `q`.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_vector("q", q)?;
-    for i in 1..model.njoints {
-        fk_step(model, data, i, q[i - 1]);
+    let n = model.njoints;
+    let mut k = Kin::new(&mut data.oMi, &mut data.liMi, &mut data.jsc, n);
+    let q = &q[..n - 1];
+    for i in 1..n {
+        fk_step_k(model, &mut k, i, q[i - 1]);
     }
     Ok(())
 }
@@ -216,15 +243,19 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 pub fn forward_kinematics_vel(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
-    data.v[0] = Motion::zero();
-    for i in 1..model.njoints {
-        fk_step(model, data, i, q[i - 1]);
-        let p = model.parents[i];
-        let t = data.liMi[i].translation;
-        with_joint!(model, data, i, |j| {
-            let mut vi = inv_motion(&j, &t, &data.v[p]);
+    let n = model.njoints;
+    let Data { oMi, liMi, jsc, v: vs, .. } = data;
+    let mut k = Kin::new(oMi, liMi, jsc, n);
+    let vs = &mut vs[..n];
+    let (parents, q, v) = (&model.parents[..n], &q[..n - 1], &v[..n - 1]);
+    vs[0] = Motion::zero();
+    for i in 1..n {
+        let p = parents[i];
+        fk_with_joint!(model, k, i, q[i - 1], FK_ALL, |j| {
+            let t = k.liMi[i].translation;
+            let mut vi = inv_motion(&j, &t, &vs[p]);
             j.add_motion(&mut vi, v[i - 1]);
-            data.v[i] = vi;
+            vs[i] = vi;
         });
     }
     Ok(())
@@ -234,22 +265,26 @@ pub fn forward_kinematics_vel(model: &Model, data: &mut Data, q: &[f64], v: &[f6
 /// `a` is `None` (the bias accelerations J̇q̇ of every body).
 #[inline(always)]
 pub(crate) fn fk_acc_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: Option<&[f64]>) {
-    data.v[0] = Motion::zero();
-    data.a[0] = Motion::zero();
-    for i in 1..model.njoints {
-        fk_step(model, data, i, q[i - 1]);
-        let p = model.parents[i];
-        let t = data.liMi[i].translation;
+    let n = model.njoints;
+    let Data { oMi, liMi, jsc, v: vs, a: acc, .. } = data;
+    let mut k = Kin::new(oMi, liMi, jsc, n);
+    let (vs, acc) = (&mut vs[..n], &mut acc[..n]);
+    let (parents, q, v) = (&model.parents[..n], &q[..n - 1], &v[..n - 1]);
+    vs[0] = Motion::zero();
+    acc[0] = Motion::zero();
+    for i in 1..n {
+        let p = parents[i];
         let qd = v[i - 1];
-        with_joint!(model, data, i, |j| {
-            let mut vi = inv_motion(&j, &t, &data.v[p]);
+        fk_with_joint!(model, k, i, q[i - 1], FK_ALL, |j| {
+            let t = k.liMi[i].translation;
+            let mut vi = inv_motion(&j, &t, &vs[p]);
             j.add_motion(&mut vi, qd);
-            let mut ai = inv_motion(&j, &t, &data.a[p]) + j.cross_motion(&vi, qd);
+            let mut ai = inv_motion(&j, &t, &acc[p]) + j.cross_motion(&vi, qd);
             if let Some(a) = a {
                 j.add_motion(&mut ai, a[i - 1]);
             }
-            data.v[i] = vi;
-            data.a[i] = ai;
+            vs[i] = vi;
+            acc[i] = ai;
         });
     }
 }
@@ -438,26 +473,27 @@ impl<const K: usize, const PK: usize, const Q: u8> FastJoint<K, PK, Q> {
         Self { s, c, ps, pc }
     }
 
-    /// Forward-kinematics step: `data.oMi[i]`, and with `LI` `data.liMi[i]`
-    /// and `data.jsc[i]`.
+    /// Forward-kinematics step writing what `MODE` says ([`FK_ALL`],
+    /// [`FK_WORLD`], [`FK_LOCAL`]).
     #[inline(always)]
-    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
+    pub(crate) fn fk<const MODE: u8>(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
         let jc = &model.jconst[i];
-        let p = model.parents[i];
         let (s, c) = if Q == 0 { sin_cos(qi + jc.pl_theta) } else { sin_cos(qi) };
         let (ps, pc) = jc.pl_sc;
         let t = jc.pl_t;
-        let oMp = &data.oMi[p];
-        let oRpl = match Q {
-            0 => oMp.rotation,
-            1 => rot_cols::<PK>(&oMp.rotation, ps, pc),
-            2 => quarter_cols::<PK, false>(&oMp.rotation),
-            _ => quarter_cols::<PK, true>(&oMp.rotation),
-        };
-        let oR = rot_cols::<K>(&oRpl, s, c);
-        let oT = parent_point(jc.t_kind, oMp, &t);
-        data.oMi[i] = Se3::new(oR, oT);
-        if LI {
+        if MODE != FK_LOCAL {
+            let oMp = &data.oMi[model.parents[i]];
+            let oRpl = match Q {
+                0 => oMp.rotation,
+                1 => rot_cols::<PK>(&oMp.rotation, ps, pc),
+                2 => quarter_cols::<PK, false>(&oMp.rotation),
+                _ => quarter_cols::<PK, true>(&oMp.rotation),
+            };
+            let oR = rot_cols::<K>(&oRpl, s, c);
+            let oT = parent_point(jc.t_kind, oMp, &t);
+            data.oMi[i] = Se3::new(oR, oT);
+        }
+        if MODE != FK_WORLD {
             let liR = match Q {
                 0 => axis_matrix::<K>(s, c),
                 1 => rot_cols::<K>(&axis_matrix::<PK>(ps, pc), s, c),
@@ -543,19 +579,20 @@ impl<const A: usize, const P: usize> PrismJoint<A, P> {
         Self { ps: jc.pl_sc.0, pc: jc.pl_sc.1, sign: jc.pr_sign }
     }
 
-    /// Forward-kinematics step: `data.oMi[i]`, and with `LI` `data.liMi[i]`
-    /// and `data.jsc[i]`.
+    /// Forward-kinematics step writing what `MODE` says ([`FK_ALL`],
+    /// [`FK_WORLD`], [`FK_LOCAL`]).
     #[inline(always)]
-    pub(crate) fn fk<const LI: bool>(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
+    pub(crate) fn fk<const MODE: u8>(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
         let jc = &model.jconst[i];
-        let p = model.parents[i];
         let (ps, pc) = jc.pl_sc;
         let t = jc.pl_t + jc.pr_dir * qi;
-        let oMp = &data.oMi[p];
-        let oR = rot_cols::<P>(&oMp.rotation, ps, pc);
-        let oT = crate::spatial::mat3_vec(&oMp.rotation, &t) + oMp.translation;
-        data.oMi[i] = Se3::new(oR, oT);
-        if LI {
+        if MODE != FK_LOCAL {
+            let oMp = &data.oMi[model.parents[i]];
+            let oR = rot_cols::<P>(&oMp.rotation, ps, pc);
+            let oT = crate::spatial::mat3_vec(&oMp.rotation, &t) + oMp.translation;
+            data.oMi[i] = Se3::new(oR, oT);
+        }
+        if MODE != FK_WORLD {
             data.liMi[i] = Se3::new(axis_matrix::<P>(ps, pc), t);
             data.jsc[i] = (0.0, 1.0);
         }

@@ -6,10 +6,11 @@
 //! coordinate axes mix two components), body inertias are taken about the
 //! joint origin ([`OriginInertia`](crate::spatial::OriginInertia)), and the
 //! joint motion S·q̇ is a single component.
-//! Writes `data.liMi`, `data.oMi`, `data.jsc`, `data.v`, `data.a_gf`,
-//! `data.f` and the result (`data.tau` or `data.nle`).
+//! Writes `data.liMi`, `data.jsc`, `data.v`, `data.a_gf`, `data.f` and the
+//! result (`data.tau` or `data.nle`); not `data.oMi` (as Pinocchio's
+//! `rnea` and `nonLinearEffects`).
 
-use super::kinematics::{act_force, fk_step_k, inv_motion, with_joint, JointOps, Joints, Kin};
+use super::kinematics::{act_force, fk_with_joint, inv_motion, with_joint, JointOps, Joints, Kin, FK_LOCAL};
 use crate::error::Result;
 use crate::model::{Data, Model};
 use crate::spatial::Motion;
@@ -27,15 +28,14 @@ fn forward_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: Option<
     vs[0] = Motion::zero();
     a_gf[0] = Motion::new(-model.gravity, nalgebra::Vector3::zeros());
     for i in 1..n {
-        fk_step_k(model, &mut k, i, q[i - 1]);
         let p = parents[i];
         let qd = v[i - 1];
         let qdd = match a {
             Some(a) => a[i - 1],
             None => 0.0,
         };
-        let t = k.liMi[i].translation;
-        with_joint!(model, k, i, |j| {
+        fk_with_joint!(model, k, i, q[i - 1], FK_LOCAL, |j| {
+            let t = k.liMi[i].translation;
             let mut vi = inv_motion(&j, &t, &vs[p]);
             j.add_motion(&mut vi, qd);
             let mut ai = inv_motion(&j, &t, &a_gf[p]) + j.cross_motion(&vi, qd);
