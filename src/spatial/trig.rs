@@ -38,7 +38,11 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if !(x.abs() < 1.0e6) {
         return x.sin_cos();
     }
-    let kf = (x * std::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let shifted = x * std::f64::consts::FRAC_2_PI + ROUND;
+    // The quadrant k mod 4: the low bits of the rounded sum's mantissa
+    // (its unit is 1 there), without a float-to-integer conversion.
+    let k = shifted.to_bits();
+    let kf = shifted - ROUND;
     let r = ((x - kf * P1) - kf * P2) - kf * P3;
     let z = r * r;
     // Both polynomials in z side by side (two lanes of one vector register).
@@ -52,12 +56,14 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     p = step(p, S3, C4);
     let s = r + r * z * p[0];
     let c = 1.0 - 0.5 * z + z * z * p[1];
-    match (kf as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // Quadrant k: (s, c), (c, −s), (−s, −c), (−c, s). Without branches
+    // (k is as random as the angle, so a jump on it mispredicts): swap for
+    // odd k, then flip the sine's sign bit when bit 1 of k is set and the
+    // cosine's when bit 1 of k + 1 is.
+    let (a, b) = if k & 1 == 1 { (c, s) } else { (s, c) };
+    let sa = (k & 2) << 62;
+    let sb = (k.wrapping_add(1) & 2) << 62;
+    (f64::from_bits(a.to_bits() ^ sa), f64::from_bits(b.to_bits() ^ sb))
 }
 
 #[cfg(test)]
