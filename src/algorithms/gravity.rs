@@ -1,8 +1,9 @@
 //! Generalized gravity g(q): the torques that hold the robot still,
 //! RNEA with q̇ = q̈ = 0 (only the linear part of the body accelerations,
-//! −g seen from each body, is non-zero). Writes `data.liMi`, `data.jsc`,
-//! `data.a_gf`, `data.f` and `data.g` (not `data.oMi`, as Pinocchio's
-//! `computeGeneralizedGravity`).
+//! −g seen from each body, is non-zero). Writes `data.jsc`, `data.a_gf`,
+//! `data.f` and `data.g`; placements as in [`rnea`](super::rnea): not
+//! `data.oMi` (nor does Pinocchio's `computeGeneralizedGravity`), `data.liMi`
+//! only in part.
 
 use nalgebra::Vector3;
 

@@ -149,8 +149,9 @@ pub(crate) struct Joints<'a> {
 pub(crate) const FK_ALL: u8 = 0;
 /// Only the world placement `oMi` (the frame Jacobian).
 pub(crate) const FK_WORLD: u8 = 1;
-/// Only the joint's own `liMi` and `jsc` (the recursions in joint frames:
-/// RNEA, h, g, as Pinocchio's; they do not need `oMi`).
+/// Only what the recursions in joint frames read (RNEA, h, g; as in
+/// Pinocchio's, no `oMi`): `jsc`, the translation of `liMi`, and its
+/// rotation for joints without a revolute fast path.
 pub(crate) const FK_LOCAL: u8 = 2;
 
 /// One forward-kinematics step for joint `i` at coordinate `qi`: writes
@@ -493,7 +494,12 @@ impl<const K: usize, const PK: usize, const Q: u8> FastJoint<K, PK, Q> {
             let oT = parent_point(jc.t_kind, oMp, &t);
             data.oMi[i] = Se3::new(oR, oT);
         }
-        if MODE != FK_WORLD {
+        if MODE == FK_LOCAL {
+            // The recursions read the rotation through `jsc`.
+            data.liMi[i].translation = t;
+            data.jsc[i] = (s, c);
+        }
+        if MODE == FK_ALL {
             let liR = match Q {
                 0 => axis_matrix::<K>(s, c),
                 1 => rot_cols::<K>(&axis_matrix::<PK>(ps, pc), s, c),

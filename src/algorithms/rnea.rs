@@ -6,9 +6,12 @@
 //! coordinate axes mix two components), body inertias are taken about the
 //! joint origin ([`OriginInertia`](crate::spatial::OriginInertia)), and the
 //! joint motion S·q̇ is a single component.
-//! Writes `data.liMi`, `data.jsc`, `data.v`, `data.a_gf`, `data.f` and the
-//! result (`data.tau` or `data.nle`); not `data.oMi` (as Pinocchio's
-//! `rnea` and `nonLinearEffects`).
+//! Writes `data.jsc`, `data.v`, `data.a_gf`, `data.f` and the result
+//! (`data.tau` or `data.nle`). Placements are left to
+//! [`forward_kinematics`](super::forward_kinematics): `data.oMi` is not
+//! written (nor is it by Pinocchio's `rnea` and `nonLinearEffects`), and
+//! `data.liMi` only in part (the translations, and the rotations of joints
+//! without a revolute fast path; the others go through `data.jsc`).
 
 use super::kinematics::{act_force, fk_with_joint, inv_motion, with_joint, JointOps, Joints, Kin, FK_LOCAL};
 use crate::error::Result;

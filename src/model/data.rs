@@ -10,9 +10,13 @@ use crate::spatial::{Force, Motion, OriginInertia, Se3};
 /// in that joint's frame unless the name starts with `o` (world frame).
 #[derive(Debug, Clone)]
 pub struct Data {
-    /// Placement of each joint in its parent joint frame.
+    /// Placement of each joint in its parent joint frame (kept by the
+    /// forward-kinematics functions, `compute_all_terms` and `aba`; `rnea`,
+    /// `nonlinear_effects` and `generalized_gravity` write it only in part).
     pub liMi: Vec<Se3>,
-    /// Placement of each joint in the world.
+    /// Placement of each joint in the world (kept by the forward-kinematics
+    /// functions, `compute_all_terms` and `aba`; `compute_frame_jacobian`
+    /// writes the frame's supporting joints only).
     pub oMi: Vec<Se3>,
     /// Placement of each frame in the world (see `update_frame_placements`).
     pub oMf: Vec<Se3>,
@@ -30,7 +34,9 @@ pub struct Data {
     /// (about the joint origin).
     pub Ycrb: Vec<OriginInertia>,
     /// Sine and cosine of each revolute joint's angle (the part of `liMi`
-    /// that depends on q); (0, 1) for prismatic joints.
+    /// that depends on q), of q plus the placement's angle when the
+    /// placement rotates about the joint axis (`liMi` is then one
+    /// rotation); (0, 1) for prismatic joints.
     pub jsc: Vec<(f64, f64)>,
     /// CRBA: sine and cosine of each coordinate-axis revolute joint's
     /// rotation angle about its axis in `liMi`: of q, or of q plus the
