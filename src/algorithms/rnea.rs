@@ -46,7 +46,7 @@ fn forward_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: Option<
                 j.add_motion(&mut ai, qdd);
             }
             let Y = &body[i];
-            fs[i] = Y.mul_motion(&ai) + vi.cross_force(&Y.mul_motion(&vi));
+            fs[i] = Y.rnea_force(&ai, &vi);
             vs[i] = vi;
             a_gf[i] = ai;
         });

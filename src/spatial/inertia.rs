@@ -133,6 +133,22 @@ impl OriginInertia {
         Force { f: v.v * self.m - cross(&self.h, &v.w), n: mat3_vec(&self.I, &v.w) + cross(&self.h, &v.v) }
     }
 
+    /// `Y·a + v ×* (Y·v)`, the body force of RNEA, in six cross products
+    /// instead of seven: with v = (v, ω), a = (a, α) and u = a + ω × v,
+    /// f = m u − h × α − ω × (h × ω) and n = I α + ω × (I ω) + h × u
+    /// (v × m v = 0, and ω × (h × v) − v × (h × ω) = h × (ω × v) by the
+    /// Jacobi identity).
+    #[inline]
+    pub fn rnea_force(&self, a: &Motion, v: &Motion) -> Force {
+        let w = &v.w;
+        let u = a.v + cross(w, &v.v);
+        let hw = cross(&self.h, w);
+        Force {
+            f: u * self.m - cross(&self.h, &a.w) - cross(w, &hw),
+            n: mat3_vec(&self.I, &a.w) + cross(w, &mat3_vec(&self.I, w)) + cross(&self.h, &u),
+        }
+    }
+
     /// The same inertia in frame a, given aMb (self is in b):
     /// h' = R h + m t, I' = R I Rᵀ + (2 t·Rh + m|t|²)·1 − (t (Rh)ᵀ + Rh tᵀ + m t tᵀ).
     #[inline]
@@ -162,5 +178,29 @@ impl OriginInertia {
         self.m += o.m;
         self.h += o.h;
         self.I += o.I;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Matrix3, Vector3};
+
+    use super::OriginInertia;
+    use crate::spatial::Motion;
+
+    #[test]
+    fn rnea_force_is_y_a_plus_bias() {
+        let y = OriginInertia {
+            m: 2.3,
+            h: Vector3::new(0.4, -0.7, 0.25),
+            I: Matrix3::new(0.9, 0.05, -0.02, 0.05, 1.1, 0.03, -0.02, 0.03, 0.7),
+        };
+        let v = Motion::new(Vector3::new(0.3, -1.2, 0.8), Vector3::new(-0.6, 0.9, 1.7));
+        let a = Motion::new(Vector3::new(1.5, 0.2, -9.81), Vector3::new(0.4, -2.0, 0.1));
+        let want = y.mul_motion(&a) + v.cross_force(&y.mul_motion(&v));
+        let got = y.rnea_force(&a, &v);
+        assert!((got.f - want.f).norm() < 1e-13 && (got.n - want.n).norm() < 1e-13, "{got:?} vs {want:?}");
+        // Not trivially equal: the bias alone is non-zero here.
+        assert!(v.cross_force(&y.mul_motion(&v)).n.norm() > 0.1);
     }
 }
