@@ -138,7 +138,7 @@ impl OriginInertia {
     /// f = m u − h × α − ω × (h × ω) and n = I α + ω × (I ω) + h × u
     /// (v × m v = 0, and ω × (h × v) − v × (h × ω) = h × (ω × v) by the
     /// Jacobi identity).
-    #[inline]
+    #[inline(always)]
     pub fn rnea_force(&self, a: &Motion, v: &Motion) -> Force {
         let w = &v.w;
         let u = a.v + cross(w, &v.v);
