@@ -1,0 +1,126 @@
+#![allow(non_snake_case)]
+//! A developer's tool, not a user example: runs one dynamics operation N
+//! times on the seeded states of `benches/dynamics.rs` (the same 1000
+//! states, cycled), for instruction counts that do not depend on the load
+//! of the machine:
+//!
+//! ```text
+//! cargo build --release --example op_counts
+//! EXAMPLE_ROBOT_DATA=$(scripts/install_robot_data.sh) valgrind --tool=callgrind \
+//!     --toggle-collect='op_counts::run_nle' target/release/examples/op_counts nle panda 2000
+//! ```
+//!
+//! then instructions per call = the `summary:` of the callgrind output / N
+//! (`callgrind_annotate` shows where they go). OP: fkj (FK + frame Jacobian,
+//! local world aligned), jdot, crba, rnea, aba, nle, gravity, all (as the
+//! bench's all_terms), or every; ARM: ur5 (frame ee_link) or panda (frame
+//! panda_hand_tcp, from $EXAMPLE_ROBOT_DATA). Each operation's loop is the
+//! function `run_OP`. Timing it (`time ... OP ARM 2000000`) is only a rough
+//! check; the benchmarks are `scripts/bench_compare.sh`.
+
+use std::hint::black_box;
+
+use nalgebra::Matrix6xX;
+use task_space_control::algorithms::*;
+use task_space_control::{cli, Data, Model};
+
+fn states(n: usize, nv: usize) -> Vec<St> {
+    let mut s: u64 = 42;
+    let mut next = move |lo: f64, hi: f64| {
+        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let pi = std::f64::consts::PI;
+    let mut gen = |lo: f64, hi: f64| -> Vec<Vec<f64>> { (0..n).map(|_| (0..nv).map(|_| next(lo, hi)).collect()).collect() };
+    let (q, v, a, t) = (gen(-pi, pi), gen(-2.0, 2.0), gen(-5.0, 5.0), gen(-20.0, 20.0));
+    (0..n).map(|i| [q[i].clone(), v[i].clone(), a[i].clone(), t[i].clone()]).collect()
+}
+
+type St = [Vec<f64>; 4];
+
+/// One function per operation (no dispatch inside the timed loop), each
+/// named `run_OP` for `--toggle-collect='op_counts::run_*'`.
+macro_rules! op_fn {
+    ($name:ident, |$model:ident, $data:ident, $ee:ident, $J:ident, $q:ident, $v:ident, $a:ident, $tau:ident| $body:block) => {
+        #[inline(never)]
+        fn $name($model: &Model, $data: &mut Data, $ee: usize, $J: &mut Matrix6xX<f64>, s: &[St], n: usize) {
+            for k in 0..n {
+                let [$q, $v, $a, $tau] = &s[k % s.len()];
+                let _ = ($q, $v, $a, $tau, &$ee);
+                $body
+                black_box(&*$data);
+                black_box(&*$J);
+            }
+        }
+    };
+}
+
+op_fn!(run_fkj, |model, data, ee, J, q, v, a, tau| {
+    compute_frame_jacobian(model, data, q, ee, ReferenceFrame::LocalWorldAligned, J).unwrap();
+});
+op_fn!(run_jdot, |model, data, ee, J, q, v, a, tau| {
+    black_box(frame_jdot_qdot(model, data, q, v, ee, ReferenceFrame::LocalWorldAligned).unwrap());
+});
+op_fn!(run_crba, |model, data, ee, J, q, v, a, tau| {
+    crba(model, data, q).unwrap();
+});
+op_fn!(run_rnea, |model, data, ee, J, q, v, a, tau| {
+    rnea(model, data, q, v, a).unwrap();
+});
+op_fn!(run_aba, |model, data, ee, J, q, v, a, tau| {
+    aba(model, data, q, v, tau).unwrap();
+});
+op_fn!(run_nle, |model, data, ee, J, q, v, a, tau| {
+    nonlinear_effects(model, data, q, v).unwrap();
+});
+op_fn!(run_gravity, |model, data, ee, J, q, v, a, tau| {
+    generalized_gravity(model, data, q).unwrap();
+});
+op_fn!(run_all, |model, data, ee, J, q, v, a, tau| {
+    compute_all_terms(model, data, q, v).unwrap();
+    frame_placement(model, data, ee);
+    frame_jacobian(model, data, ee, ReferenceFrame::LocalWorldAligned, J).unwrap();
+    black_box(frame_classical_acceleration(model, data, ee, ReferenceFrame::LocalWorldAligned));
+});
+
+#[allow(clippy::type_complexity)]
+const OPS: [(&str, fn(&Model, &mut Data, usize, &mut Matrix6xX<f64>, &[St], usize)); 8] = [
+    ("fkj", run_fkj),
+    ("jdot", run_jdot),
+    ("crba", run_crba),
+    ("rnea", run_rnea),
+    ("aba", run_aba),
+    ("nle", run_nle),
+    ("gravity", run_gravity),
+    ("all", run_all),
+];
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let op = args.get(1).map(String::as_str).unwrap_or("fkj");
+    let arm = args.get(2).map(String::as_str).unwrap_or("panda");
+    let n: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1000);
+    let (model, frame) = if arm == "ur5" {
+        (Model::from_urdf_str(cli::UR5_URDF).expect("UR5"), "ee_link")
+    } else {
+        let dir = std::env::var("EXAMPLE_ROBOT_DATA").expect("EXAMPLE_ROBOT_DATA");
+        (Model::from_urdf_file(std::path::Path::new(&dir).join("robots/panda_description/urdf/panda.urdf")).expect("Panda"), "panda_hand_tcp")
+    };
+    let mut data = Data::new(&model);
+    let ee = model.frame_id(frame).expect("frame");
+    let mut J = Matrix6xX::zeros(model.nv);
+    let s = states(1000, model.nv);
+    let mut ran = false;
+    for (name, f) in OPS {
+        if op == "every" || op == name {
+            f(&model, &mut data, ee, &mut J, &s, n);
+            ran = true;
+        }
+    }
+    assert!(ran, "unknown operation {op}: one of fkj jdot crba rnea aba nle gravity all every");
+    println!("{arm} {op} x{n}: tau0 {:.6} nle0 {:.6} J00 {:.6}", data.tau[0], data.nle[0], J[(0, 0)]);
+}
