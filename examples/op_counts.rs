@@ -16,7 +16,10 @@
 //! bench's all_terms), or every; ARM: ur5 (frame ee_link) or panda (frame
 //! panda_hand_tcp, from $EXAMPLE_ROBOT_DATA). Each operation's loop is the
 //! function `run_OP`. Timing it (`time ... OP ARM 2000000`) is only a rough
-//! check; the benchmarks are `scripts/bench_compare.sh`.
+//! check; the benchmarks are `scripts/bench_compare.sh`. With `OP_HASH=1`
+//! it prints instead a hash of every operation's results bit for bit over
+//! the 1000 states (`OP_HASH=1 op_counts x ARM`): build it on two commits to
+//! see which operations round differently.
 
 use std::hint::black_box;
 
@@ -110,6 +113,10 @@ fn main() {
         let dir = std::env::var("EXAMPLE_ROBOT_DATA").expect("EXAMPLE_ROBOT_DATA");
         (Model::from_urdf_file(std::path::Path::new(&dir).join("robots/panda_description/urdf/panda.urdf")).expect("Panda"), "panda_hand_tcp")
     };
+    if std::env::var("OP_HASH").is_ok() {
+        hashes(&model, model.frame_id(frame).expect("frame"));
+        return;
+    }
     let mut data = Data::new(&model);
     let ee = model.frame_id(frame).expect("frame");
     let mut J = Matrix6xX::zeros(model.nv);
@@ -123,4 +130,40 @@ fn main() {
     }
     assert!(ran, "unknown operation {op}: one of fkj jdot crba rnea aba nle gravity all every");
     println!("{arm} {op} x{n}: tau0 {:.6} nle0 {:.6} J00 {:.6}", data.tau[0], data.nle[0], J[(0, 0)]);
+}
+
+/// The results of every operation over the states, hashed bit for bit.
+fn hashes(model: &Model, ee: usize) {
+    let mut data = Data::new(model);
+    let mut J = Matrix6xX::zeros(model.nv);
+    let s = states(1000, model.nv);
+    let mut h = [0u64; 8];
+    let mix = |h: &mut u64, x: f64| *h = h.rotate_left(5) ^ x.to_bits().wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    for [q, v, a, tau] in &s {
+        compute_frame_jacobian(model, &mut data, q, ee, ReferenceFrame::LocalWorldAligned, &mut J).unwrap();
+        J.iter().for_each(|x| mix(&mut h[0], *x));
+        let jd = frame_jdot_qdot(model, &mut data, q, v, ee, ReferenceFrame::LocalWorldAligned).unwrap();
+        jd.iter().for_each(|x| mix(&mut h[1], *x));
+        crba(model, &mut data, q).unwrap();
+        data.M.iter().for_each(|x| mix(&mut h[2], *x));
+        rnea(model, &mut data, q, v, a).unwrap();
+        data.tau.iter().for_each(|x| mix(&mut h[3], *x));
+        aba(model, &mut data, q, v, tau).unwrap();
+        data.ddq.iter().for_each(|x| mix(&mut h[4], *x));
+        nonlinear_effects(model, &mut data, q, v).unwrap();
+        data.nle.iter().for_each(|x| mix(&mut h[5], *x));
+        generalized_gravity(model, &mut data, q).unwrap();
+        data.g.iter().for_each(|x| mix(&mut h[6], *x));
+        compute_all_terms(model, &mut data, q, v).unwrap();
+        data.M.iter().chain(data.nle.iter()).chain(data.g.iter()).for_each(|x| mix(&mut h[7], *x));
+        let p = frame_placement(model, &mut data, ee);
+        p.translation.iter().for_each(|x| mix(&mut h[7], *x));
+        frame_jacobian(model, &data, ee, ReferenceFrame::LocalWorldAligned, &mut J).unwrap();
+        J.iter().for_each(|x| mix(&mut h[7], *x));
+        let ca = frame_classical_acceleration(model, &data, ee, ReferenceFrame::LocalWorldAligned);
+        ca.to_vector().iter().for_each(|x| mix(&mut h[7], *x));
+    }
+    for (name, x) in ["fkj", "jdot", "crba", "rnea", "aba", "nle", "g", "all"].iter().zip(h) {
+        println!("{name} {x:016x}");
+    }
 }

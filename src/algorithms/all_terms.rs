@@ -46,7 +46,7 @@ pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -
                 let ag = j.rot_t(&a_gf[p].v);
                 let Y = &body[i];
                 let fg = Force { f: ag * Y.m, n: cross(&Y.h, &ag) };
-                fs[i] = Y.rnea_force(&ai, &vi) + fg;
+                fs[i] = Y.mul_motion(&ai) + fg + vi.cross_force(&Y.mul_motion(&vi));
                 f_g[i] = fg;
                 a_gf[i] = Motion::new(ag, Vector3::zeros());
                 a[i] = ai;

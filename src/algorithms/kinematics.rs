@@ -115,6 +115,9 @@ macro_rules! kin_match {
             28 => { type $T = PrismJoint<2, 0>; $e }
             29 => { type $T = PrismJoint<2, 1>; $e }
             30 => { type $T = PrismJoint<2, 2>; $e }
+            31 => { type $T = FastJoint<0, 0, 1>; $e }
+            32 => { type $T = FastJoint<1, 1, 1>; $e }
+            33 => { type $T = FastJoint<2, 2, 1>; $e }
             _ => $general,
         }
     }};
@@ -454,10 +457,10 @@ fn congruence_quarter<const K: usize, const NEG: bool>(m: &Matrix3<f64>) -> Matr
 }
 
 /// A revolute joint about coordinate axis K whose `liMi` rotation is
-/// Rot_K(θ) (`Q = 0`: the placement rotation is the identity or about K
-/// itself, θ = q + its angle, and `data.jsc` holds sin θ, cos θ) or
-/// Rot_PK(placement)·Rot_K(q), the placement rotation about axis PK ≠ K by
-/// any angle (`Q = 1`) or a quarter turn of sine +1 (`Q = 2`) or −1 (`Q = 3`).
+/// Rot_K(q) (`Q = 0`: the placement rotation is the identity) or
+/// Rot_PK(placement)·Rot_K(q), the placement rotation about axis PK by any
+/// angle (`Q = 1`; PK may be K) or a quarter turn about PK ≠ K of sine +1
+/// (`Q = 2`) or −1 (`Q = 3`).
 #[derive(Clone, Copy)]
 pub(crate) struct FastJoint<const K: usize, const PK: usize, const Q: u8> {
     s: f64,
@@ -479,7 +482,7 @@ impl<const K: usize, const PK: usize, const Q: u8> FastJoint<K, PK, Q> {
     #[inline(always)]
     pub(crate) fn fk<const MODE: u8>(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64) {
         let jc = &model.jconst[i];
-        let (s, c) = if Q == 0 { sin_cos(qi + jc.pl_theta) } else { sin_cos(qi) };
+        let (s, c) = sin_cos(qi);
         let (ps, pc) = jc.pl_sc;
         let t = jc.pl_t;
         if MODE != FK_LOCAL {

@@ -34,9 +34,7 @@ pub struct Data {
     /// (about the joint origin).
     pub Ycrb: Vec<OriginInertia>,
     /// Sine and cosine of each revolute joint's angle (the part of `liMi`
-    /// that depends on q), of q plus the placement's angle when the
-    /// placement rotates about the joint axis (`liMi` is then one
-    /// rotation); (0, 1) for prismatic joints.
+    /// that depends on q); (0, 1) for prismatic joints.
     pub jsc: Vec<(f64, f64)>,
     /// CRBA: sine and cosine of each coordinate-axis revolute joint's
     /// rotation angle about its axis in `liMi`: of q, or of q plus the

@@ -268,9 +268,6 @@ pub struct JointConst {
     /// The placement translation: along one coordinate axis only (0, 1,
     /// 2), anywhere (3), or zero (4).
     pub t_kind: u8,
-    /// Angle of the placement rotation when it is about the joint's own
-    /// coordinate axis (0 for the identity): `liR = Rot_K(θ + q)`.
-    pub pl_theta: f64,
     /// Prismatic joint: the sign of its axis (±e_k) and its direction in
     /// the parent joint frame (placement rotation times the axis).
     pub pr_sign: f64,
@@ -313,7 +310,7 @@ impl JointConst {
             1 => nz[0] as u8,
             _ => 3,
         };
-        let (kin, pl_theta) = Self::kin_code(jm, &pl_rot);
+        let kin = Self::kin_code(jm, &pl_rot);
         let av = jm.axis.vector();
         let pr_sign = av.iter().copied().find(|x| x.abs() == 1.0).unwrap_or(1.0);
         JointConst {
@@ -322,7 +319,6 @@ impl JointConst {
             t_axis,
             kin,
             t_kind,
-            pl_theta,
             pr_sign,
             pr_dir: placement.rotation * jm.axis.vector(),
             pl_rot,
@@ -337,15 +333,16 @@ impl JointConst {
         }
     }
 
-    /// The kinematic fast-path code and the placement angle about the joint
-    /// axis. Revolute about coordinate axis K: `1 + 7K + v`, with v = 0 when
-    /// the placement rotation is the identity or about K itself (one
-    /// rotation by θ + q), 1 or 2 when it is about axis (K + 1) % 3 or
-    /// (K + 2) % 3 by any angle, 3/4 (5/6) for a quarter turn of sine +1/−1
-    /// about (K + 1) % 3 ((K + 2) % 3). Prismatic along ±e_A with the
-    /// placement rotation the identity or about axis P: `22 + 3A + P`.
-    /// Anything else: 0.
-    pub fn kin_code(jm: &JointModel, pl_rot: &Rot3) -> (u8, f64) {
+    /// The kinematic fast-path code. Revolute about coordinate axis K:
+    /// `1 + 7K + v`, with v = 0 when the placement rotation is the
+    /// identity, 1 or 2 when it is about axis (K + 1) % 3 or (K + 2) % 3 by
+    /// any angle, 3/4 (5/6) for a quarter turn of sine +1/−1 about
+    /// (K + 1) % 3 ((K + 2) % 3); `31 + K` when it is about K itself (two
+    /// rotations about K, as the general angle: folding them into one
+    /// rotation by θ + q would round differently, and the lab's divergent
+    /// runs amplify that). Prismatic along ±e_A with the placement rotation
+    /// the identity or about axis P: `22 + 3A + P`. Anything else: 0.
+    pub fn kin_code(jm: &JointModel, pl_rot: &Rot3) -> u8 {
         let about = match *pl_rot {
             Rot3::Identity => Some((0usize, 0.0, 1.0)),
             Rot3::X(s, c) => Some((0, s, c)),
@@ -353,7 +350,7 @@ impl JointConst {
             Rot3::Z(s, c) => Some((2, s, c)),
             Rot3::General(_) => None,
         };
-        let Some((pk, s, c)) = about else { return (0, 0.0) };
+        let Some((pk, s, c)) = about else { return 0 };
         let unit_axis = |a: &Vector3<f64>| (0..3).find(|&k| a[k].abs() == 1.0 && (0..3).all(|j| j == k || a[j] == 0.0));
         match jm.kind {
             JointKind::Revolute => {
@@ -361,25 +358,25 @@ impl JointConst {
                     Axis::X => 0usize,
                     Axis::Y => 1,
                     Axis::Z => 2,
-                    Axis::General(_) => return (0, 0.0),
+                    Axis::General(_) => return 0,
                 };
                 let base = 1 + 7 * k as u8;
                 if *pl_rot == Rot3::Identity {
-                    return (base, 0.0);
+                    return base;
                 }
                 if pk == k {
-                    return (base, s.atan2(c));
+                    return 31 + k as u8;
                 }
                 let second = u8::from(pk != (k + 1) % 3);
                 if c.abs() < QUARTER_TOL && (s.abs() - 1.0).abs() < QUARTER_TOL {
-                    (base + 3 + 2 * second + u8::from(s < 0.0), 0.0)
+                    base + 3 + 2 * second + u8::from(s < 0.0)
                 } else {
-                    (base + 1 + second, 0.0)
+                    base + 1 + second
                 }
             }
             JointKind::Prismatic => match unit_axis(&jm.axis.vector()) {
-                Some(a) => (22 + 3 * a as u8 + pk as u8, 0.0),
-                None => (0, 0.0),
+                Some(a) => 22 + 3 * a as u8 + pk as u8,
+                None => 0,
             },
         }
     }
