@@ -1,8 +1,9 @@
 #![allow(non_snake_case)]
 //! Second routes to every dynamics quantity, on seeded random states of the
-//! UR5, a 7-joint arm with unaligned and negative axes, and a branching tree
-//! with a prismatic joint, and the Franka Panda of example-robot-data
-//! (when installed): CRBA against RNEA columns, ABA against RNEA,
+//! UR5, a 7-joint arm with unaligned and negative axes, a branching tree
+//! with a prismatic joint, a chain of quarter-turn placements, and the
+//! Franka Panda of example-robot-data (when installed): CRBA against RNEA
+//! columns, ABA against RNEA,
 //! h and g against RNEA, Jacobians and J̇q̇ against finite differences of
 //! forward kinematics, M symmetric positive definite.
 
@@ -46,9 +47,55 @@ const THREE_CHILDREN: &str = r#"<?xml version="1.0"?>
     <origin xyz="0.05 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
 </robot>"#;
 
+/// Quarter-turn placements (rpy ±π/2) about every axis other than the
+/// joint's own, on joints about x, y and z, with zero, one-axis and
+/// general translations, and two leaf prismatic joints (one with a general
+/// placement rotation): CRBA's signed-permutation and leaf paths.
+const QUARTER_TURNS: &str = r#"<?xml version="1.0"?>
+<robot name="quarter_turns">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.01 -0.015 0.04" rpy="0.1 0.2 -0.1"/><mass value="0.8"/>
+    <inertia ixx="0.012" iyy="0.013" izz="0.0095" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.02 -0.010 0.05" rpy="0.2 0.2 -0.2"/><mass value="1.1"/>
+    <inertia ixx="0.014" iyy="0.014" izz="0.0110" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="0.03 -0.005 0.06" rpy="0.3 0.2 -0.3"/><mass value="1.4"/>
+    <inertia ixx="0.016" iyy="0.015" izz="0.0125" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l4"><inertial><origin xyz="0.04 0.000 0.07" rpy="0.4 0.2 -0.4"/><mass value="1.7"/>
+    <inertia ixx="0.018" iyy="0.016" izz="0.0140" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l5"><inertial><origin xyz="0.05 0.005 0.08" rpy="0.5 0.2 -0.5"/><mass value="2.0"/>
+    <inertia ixx="0.020" iyy="0.017" izz="0.0155" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l6"><inertial><origin xyz="0.06 0.010 0.09" rpy="0.6 0.2 -0.6"/><mass value="2.3"/>
+    <inertia ixx="0.022" iyy="0.018" izz="0.0170" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l7"><inertial><origin xyz="0.07 0.015 0.10" rpy="0.7 0.2 -0.7"/><mass value="2.6"/>
+    <inertia ixx="0.024" iyy="0.019" izz="0.0185" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l8"><inertial><origin xyz="0.08 0.020 0.11" rpy="0.8 0.2 -0.8"/><mass value="2.9"/>
+    <inertia ixx="0.026" iyy="0.020" izz="0.0200" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <link name="l9"><inertial><origin xyz="0.09 0.025 0.12" rpy="0.9 0.2 -0.9"/><mass value="3.2"/>
+    <inertia ixx="0.028" iyy="0.021" izz="0.0215" ixy="0.001" ixz="-0.0005" iyz="0.0008"/></inertial></link>
+  <joint name="a1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="a2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="a3" type="revolute"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.1 0 0" rpy="0 -1.5707963267948966 0"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="a4" type="revolute"><parent link="l3"/><child link="l4"/>
+    <origin xyz="0 0.1 0.2" rpy="0 0 1.5707963267948966"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="a5" type="revolute"><parent link="l4"/><child link="l5"/>
+    <origin xyz="0 0 0.1" rpy="1.5707963267948966 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="a6" type="revolute"><parent link="l5"/><child link="l6"/>
+    <origin xyz="0 0.05 0" rpy="0 0 -1.5707963267948966"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="a7" type="revolute"><parent link="l6"/><child link="l7"/>
+    <origin xyz="0.05 0 0" rpy="-1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
+  <joint name="a8" type="prismatic"><parent link="l7"/><child link="l8"/>
+    <origin xyz="0 0.02 0.1" rpy="0.3 0.2 0.1"/><axis xyz="0 1 0"/><limit lower="-0.1" upper="0.1" effort="50" velocity="1"/></joint>
+  <joint name="a9" type="prismatic"><parent link="l7"/><child link="l9"/>
+    <origin xyz="0 -0.02 0.1" rpy="0 0 -0.7853981633974483"/><axis xyz="1 0 0"/><limit lower="-0.1" upper="0.1" effort="50" velocity="1"/></joint>
+</robot>"#;
+
 fn robots() -> Vec<(String, Model)> {
     let mut out: Vec<(String, Model)> = ROBOTS.iter().map(|p| (p.to_string(), Model::from_urdf_file(repo_path(p)).expect(p))).collect();
     out.push(("three_children".into(), Model::from_urdf_str(THREE_CHILDREN).expect("three_children")));
+    out.push(("quarter_turns".into(), Model::from_urdf_str(QUARTER_TURNS).expect("quarter_turns")));
     // The Franka Panda of example-robot-data (9 joints: 7 revolute, 2
     // prismatic fingers), when installed.
     if let Some(urdf) = robot_data::panda_urdf("the identities on the Panda") {

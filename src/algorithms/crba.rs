@@ -330,6 +330,7 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
     sc: (f64, f64),
     Y: &Crb,
     up: bool,
+    zr: bool,
     Fs: &mut [[f64; 6]],
     mut out: MOut,
     yp: &mut Crb,
@@ -347,6 +348,17 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
         return;
     }
     let jo = Fast::<K, PK, D, Q, TA>::new(jc, sc);
+    if zr {
+        // The parent is a root joint about z: its step reads only n_z.
+        F0[5] = jo.act(&F).n[2];
+        for ((m, r), x) in Mk.zip(Fk.iter_mut()) {
+            *m = x[3 + K];
+            *r = *m;
+            x[5] = jo.act(&col_of(x)).n[2];
+        }
+        *yp = jo.to_parent(Y);
+        return;
+    }
     *F0 = col_to(&jo.act(&F));
     for ((m, r), x) in Mk.zip(Fk.iter_mut()) {
         *m = x[3 + K];
@@ -546,11 +558,12 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             let out = MOut { col: &mut left[ci * nv + ci..ci * nv + end - 1], row: right.get_mut(ci..).unwrap_or(&mut []), nv };
             let Fs = &mut data.crb_F[i..end];
             let yp = if carried { &mut carry } else { &mut share };
+            let zr = flow & tree::TO_ROOT != 0 && model.jconst[p].revolute && model.jconst[p].axis_k == 2;
             dispatch!(
                 jc.code,
                 jc.pl_quarter != 0.0,
                 jc.t_axis,
-                node_fast(jc, sc, &Y, up, Fs, out, yp),
+                node_fast(jc, sc, &Y, up, zr, Fs, out, yp),
                 node_other(model, &data.liMi, i, &Y, up, Fs, out, yp)
             );
         }

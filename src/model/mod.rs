@@ -133,6 +133,8 @@ pub(crate) mod tree {
     pub const CARRY_IN: u8 = 8;
     /// Some child other than the next joint (the accumulator is set).
     pub const MEM_IN: u8 = 16;
+    /// The parent is a root joint (its parent is the universe).
+    pub const TO_ROOT: u8 = 32;
 
     /// The flags of every joint from the parent indices (depth-first order).
     pub fn flows(parents: &[usize]) -> Vec<u8> {
@@ -142,6 +144,9 @@ pub(crate) mod tree {
             let p = parents[i];
             if p == 0 {
                 continue;
+            }
+            if parents[p] == 0 {
+                out[i] |= TO_ROOT;
             }
             if p + 1 == i {
                 out[i] |= CARRY_OUT;
