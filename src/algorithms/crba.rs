@@ -4,22 +4,28 @@
 //! the joint frames, about the joint origin, with the rotational part kept
 //! as its six distinct entries; moving one to the parent is a rotation
 //! (two-component mixes for coordinate-axis joints) and an origin shift
-//! (sparse when the placement translation lies along one axis). A joint
-//! whose placement rotates about its own axis has one rotation,
-//! Rot_K(θ + q). In depth-first order a joint's first child is processed
-//! just before it, so that child's share arrives in registers; other
-//! children's shares accumulate in `data.Ycrb` (see `Model::crb_flow`).
+//! (sparse when the placement translation lies along one axis or is zero).
+//! A joint whose placement rotates about its own axis has one rotation,
+//! Rot_K(θ + q); a placement that is a quarter turn about another axis
+//! (rpy ±π/2, `JointConst::pl_quarter`: the Panda's) is a signed
+//! permutation, no arithmetic. A prismatic joint without children (the
+//! Panda's fingers) takes its body already turned into the parent's
+//! orientation (`Model::body_pl`): a shift per call. In depth-first order a
+//! joint's first child is processed just before it, so that child's share
+//! goes straight into the carried inertia; other children's shares
+//! accumulate in `data.Ycrb` (see `Model::crb_flow`).
 //!
 //! Fᵢ = Y꜀ᵢ·Sᵢ is a column of Y꜀ᵢ. Each joint's step reads M[k, i] = Sᵢᵀ·Fₖ
 //! for every joint k of its subtree (a component, the columns being in
-//! joint i's frame by then) and carries all those columns to the parent's
-//! frame in one loop, specialised at compile time per joint kind (axis,
-//! placement rotation, translation axis: `jconst`); the lower triangle is
-//! then mirrored.
+//! joint i's frame by then), writes it to both triangles, and carries all
+//! those columns to the parent's frame in one loop, specialised at compile
+//! time per joint kind (axis, placement rotation, quarter turn, translation
+//! axis: `jconst`). A root joint's step needs no rotation (no sine and
+//! cosine); when it turns about z, its children carry only the n_z it reads.
 //!
 //! [`crba`] needs only the joint placements: it writes `data.Ycrb`,
-//! `data.M` (both triangles: M is symmetric), its scratch `data.crb_sc` and
-//! `data.crb_F`, and `data.liMi` only for joints without a fast path (not
+//! `data.M` (both triangles: M is symmetric), its scratch `data.crb_F`, and
+//! `data.liMi` only for non-root joints without a fast path (not
 //! `data.jsc`, `data.oMi`). Inside
 //! [`compute_all_terms`](super::compute_all_terms), where the world
 //! placements exist anyway, Fᵢ goes to the world once instead and
@@ -523,16 +529,12 @@ fn joint_rotation(model: &Model, liMi: &mut [Se3], i: usize, jc: &JointConst, q:
 /// M(q) into `data.M`.
 pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_vector("q", q)?;
-    let n = model.njoints;
     let nv = model.nv;
     let mut carry = Crb { m: 0.0, h: [0.0; 3], I: [0.0; 6] };
     let mut share = carry;
     let M = data.M.as_mut_slice();
-    for i in (1..n).rev() {
-        let flow = model.crb_flow[i];
-        let p = model.parents[i];
-        let jc = &model.jconst[i];
-        let end = model.subtree_end[i];
+    let joints = model.crb_flow.iter().zip(&model.parents).zip(&model.jconst).zip(&model.subtree_end);
+    for (i, (((&flow, &p), jc), &end)) in joints.enumerate().skip(1).rev() {
         let up = p > 0;
         let ci = i - 1;
         // Y's share of the parent's composite inertia: straight into `carry`
