@@ -331,6 +331,7 @@ impl MOut<'_> {
 /// column loop in registers (inlined into `crba`, 37 copies of it made the
 /// loop bookkeeping spill).
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, const TA: usize>(
     jc: &JointConst,
     sc: (f64, f64),
