@@ -23,10 +23,12 @@
 //! axis: `jconst`). A root joint's step needs no rotation (no sine and
 //! cosine); when it turns about z, its children carry only the n_z it reads.
 //!
-//! [`crba`] needs only the joint placements: it writes `data.Ycrb`,
-//! `data.M` (both triangles: M is symmetric), its scratch `data.crb_F`, and
-//! `data.liMi` only for non-root joints without a fast path (not
-//! `data.jsc`, `data.oMi`). Inside
+//! [`crba`] needs only the joint placements: it writes `data.M` (both
+//! triangles: M is symmetric), its scratch `data.crb_F`, `data.Ycrb` only
+//! as the accumulator of a joint with several children (so after it
+//! `data.Ycrb` does not hold every subtree's composite inertia; the
+//! composite inertias stay in registers), and `data.liMi` only for non-root
+//! joints without a fast path (not `data.jsc`, `data.oMi`). Inside
 //! [`compute_all_terms`](super::compute_all_terms), where the world
 //! placements exist anyway, Fᵢ goes to the world once instead and
 //! M[j, i] = Sⱼᵀ·Fᵢ with the world motion subspaces (the world Jacobian
@@ -543,7 +545,6 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
         let carried = flow & tree::CARRY_OUT != 0;
         if !jc.revolute && end == i + 1 {
             // A leaf prismatic joint: its inertia is its body's.
-            data.Ycrb[i] = model.body[i];
             *(if carried { &mut carry } else { &mut share }) = node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci]);
         } else {
             let mut Y = Crb::from_origin(&model.body[i]);
@@ -553,7 +554,6 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             if flow & tree::MEM_IN != 0 {
                 Y.add(&Crb::from_origin(&data.Ycrb[i]));
             }
-            data.Ycrb[i] = Y.to_origin();
             // A root joint's columns stay in its frame: no rotation needed.
             let sc = if up { joint_rotation(model, &mut data.liMi, i, jc, q[ci]) } else { (0.0, 1.0) };
             // Column i of M from the diagonal down, and row i right of it.

@@ -27,7 +27,8 @@ pub struct Data {
     /// Second force buffer (the gravity pass of `compute_all_terms`).
     pub f_g: Vec<Force>,
     /// Composite rigid-body inertia of each subtree, in its joint frame
-    /// (about the joint origin).
+    /// (about the joint origin), after `compute_all_terms`; `crba` uses it
+    /// only to accumulate the children of a joint with several.
     pub Ycrb: Vec<OriginInertia>,
     /// Sine and cosine of each revolute joint's angle (the part of `liMi`
     /// that depends on q); (0, 1) for prismatic joints.
