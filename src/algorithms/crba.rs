@@ -38,7 +38,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::kinematics::{shift_inertia, with_joint, JointOps};
 use crate::error::Result;
-use crate::model::{tree, Data, JointConst, Model, Rot3};
+use crate::model::{crba_node_index, tree, Data, JointConst, Model, Rot3};
 use crate::spatial::{sin_cos, Force, OriginInertia, Se3};
 
 /// A composite inertia about the joint origin with the symmetric rotational
@@ -473,26 +473,34 @@ fn from_force(F: &Force) -> Col {
     Col { f: [F.f.x, F.f.y, F.f.z], n: [F.n.x, F.n.y, F.n.z] }
 }
 
-/// Calls `$f::<K, PK, D, Q, TA>$args` for the fast path of `jconst` code
-/// `$code`, quarter turn `$q` and translation axis `$ta`, or evaluates
-/// `$general`.
+/// The fast-path index of code C, quarter turn Q and translation axis T
+/// as a constant pattern (`crba_node_index`).
+struct Idx<const C: u8, const Q: bool, const T: u8>;
+
+impl<const C: u8, const Q: bool, const T: u8> Idx<C, Q, T> {
+    const V: u8 = crba_node_index(C, Q, T) as u8;
+}
+
+/// Calls `$f::<K, PK, D, Q, TA>$args` for the fast path of
+/// [`JointConst::crba_node`] `$node` (one match on one byte), or
+/// evaluates `$general`.
 macro_rules! dispatch {
-    ($code:expr, $q:expr, $ta:expr, $f:ident $args:tt, $general:expr) => {
-        dispatch!(@ $code, $q, $ta, $f $args, $general,
+    ($node:expr, $f:ident $args:tt, $general:expr) => {
+        dispatch!(@ $node, $f $args, $general,
             (1, 0, 0, false, false) (2, 0, 1, true, false) (3, 0, 2, true, false) (4, 0, 0, false, false)
             (5, 1, 0, true, false) (6, 1, 1, false, false) (7, 1, 2, true, false) (8, 1, 1, false, false)
             (9, 2, 0, true, false) (10, 2, 1, true, false) (11, 2, 2, false, false) (12, 2, 2, false, false)
             (2, 0, 1, true, true) (3, 0, 2, true, true) (5, 1, 0, true, true)
             (7, 1, 2, true, true) (9, 2, 0, true, true) (10, 2, 1, true, true))
     };
-    (@ $code:expr, $q:expr, $ta:expr, $f:ident $args:tt, $general:expr, $(($c:literal, $K:literal, $PK:literal, $D:literal, $Q:literal))*) => {
-        match ($code, $q, $ta) {
+    (@ $node:expr, $f:ident $args:tt, $general:expr, $(($c:literal, $K:literal, $PK:literal, $D:literal, $Q:literal))*) => {
+        match $node {
             $(
-                ($c, $Q, 0) => $f::<$K, $PK, $D, $Q, 0> $args,
-                ($c, $Q, 1) => $f::<$K, $PK, $D, $Q, 1> $args,
-                ($c, $Q, 2) => $f::<$K, $PK, $D, $Q, 2> $args,
-                ($c, $Q, 4) => $f::<$K, $PK, $D, $Q, 4> $args,
-                ($c, $Q, _) => $f::<$K, $PK, $D, $Q, 3> $args,
+                Idx::<$c, $Q, 0>::V => $f::<$K, $PK, $D, $Q, 0> $args,
+                Idx::<$c, $Q, 1>::V => $f::<$K, $PK, $D, $Q, 1> $args,
+                Idx::<$c, $Q, 2>::V => $f::<$K, $PK, $D, $Q, 2> $args,
+                Idx::<$c, $Q, 3>::V => $f::<$K, $PK, $D, $Q, 3> $args,
+                Idx::<$c, $Q, 4>::V => $f::<$K, $PK, $D, $Q, 4> $args,
             )*
             _ => $general,
         }
@@ -563,9 +571,7 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             let yp = if carried { &mut carry } else { &mut share };
             let zr = flow & tree::TO_ROOT != 0 && model.jconst[p].revolute && model.jconst[p].axis_k == 2;
             dispatch!(
-                jc.code,
-                jc.pl_quarter != 0.0,
-                jc.t_axis,
+                jc.crba_node,
                 node_fast(jc, sc, &Y, up, zr, Fs, out, yp),
                 node_other(model, &data.liMi, i, &Y, up, Fs, out, yp)
             );

@@ -268,6 +268,15 @@ pub struct JointConst {
     /// below the 1e-9 to which the dynamics match Pinocchio; rpy ±π/2 parses
     /// to cos ≈ 6e-17).
     pub pl_quarter: f64,
+    /// CRBA's fast path for this joint: [`crba_node_index`] of `code`,
+    /// quarter turn and `t_axis`, or 0 (none) when `code` is 0.
+    pub crba_node: u8,
+}
+
+/// The index of CRBA's fast path for fast-path code `code` (1..=12),
+/// quarter turn `quarter` and translation axis `t_axis` (0..=4).
+pub const fn crba_node_index(code: u8, quarter: bool, t_axis: u8) -> usize {
+    (code as usize * 2 + quarter as usize) * 5 + t_axis as usize
 }
 
 /// Largest |cos| of a placement rotation taken as a quarter turn
@@ -306,8 +315,10 @@ impl JointConst {
             Some(k) if k < 3 && pl_sc.1.abs() <= QUARTER_TOL && (pl_sc.0.abs() - 1.0).abs() <= QUARTER_TOL => pl_sc.0.signum(),
             _ => 0.0,
         };
+        let crba_node = if code == 0 { 0 } else { crba_node_index(code, pl_quarter != 0.0, t_axis) as u8 };
         JointConst {
             pl_quarter,
+            crba_node,
             code,
             pl_sc,
             t_axis,

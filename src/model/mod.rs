@@ -17,7 +17,7 @@ mod joint;
 mod urdf;
 
 pub use data::Data;
-pub use joint::{Axis, JointConst, JointKind, JointModel, Rot3};
+pub use joint::{crba_node_index, Axis, JointConst, JointKind, JointModel, Rot3};
 
 use nalgebra::{DVector, Vector3};
 
