@@ -569,7 +569,7 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             let out = MOut { col: &mut left[ci * nv + ci..ci * nv + end - 1], row: right.get_mut(ci..).unwrap_or(&mut []), nv };
             let Fs = &mut data.crb_F[i..end];
             let yp = if carried { &mut carry } else { &mut share };
-            let zr = flow & tree::TO_ROOT != 0 && model.jconst[p].revolute && model.jconst[p].axis_k == 2;
+            let zr = flow & tree::TO_ROOT_Z != 0;
             dispatch!(
                 jc.crba_node,
                 node_fast(jc, sc, &Y, up, zr, Fs, out, yp),

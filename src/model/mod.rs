@@ -135,6 +135,9 @@ pub(crate) mod tree {
     pub const MEM_IN: u8 = 16;
     /// The parent is a root joint (its parent is the universe).
     pub const TO_ROOT: u8 = 32;
+    /// The parent is a root revolute joint about z (set by
+    /// `Model::update_derived`, which knows the joints).
+    pub const TO_ROOT_Z: u8 = 64;
 
     /// The flags of every joint from the parent indices (depth-first order).
     pub fn flows(parents: &[usize]) -> Vec<u8> {
@@ -227,6 +230,11 @@ impl Model {
             })
             .collect();
         self.crb_flow = tree::flows(&self.parents);
+        for (flow, &p) in self.crb_flow.iter_mut().zip(&self.parents) {
+            if *flow & tree::TO_ROOT != 0 && self.jconst[p].revolute && self.jconst[p].axis_k == 2 {
+                *flow |= tree::TO_ROOT_Z;
+            }
+        }
         self.subtree_end = tree::ends(&self.parents);
     }
 
