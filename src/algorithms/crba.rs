@@ -57,6 +57,11 @@ impl Crb {
         let I = &y.I;
         Crb { m: y.m, h: [y.h.x, y.h.y, y.h.z], I: [I[(0, 0)], I[(1, 1)], I[(2, 2)], I[(1, 2)], I[(0, 2)], I[(0, 1)]] }
     }
+    /// From `Model::body_c` / `body_pl_c`.
+    #[inline(always)]
+    fn from_packed(y: &[f64; 10]) -> Crb {
+        Crb { m: y[0], h: [y[1], y[2], y[3]], I: [y[4], y[5], y[6], y[7], y[8], y[9]] }
+    }
     #[inline(always)]
     fn to_origin(&self) -> OriginInertia {
         let I = &self.I;
@@ -158,7 +163,7 @@ fn shift(Y: &Crb, t: &[f64; 3]) -> Crb {
 /// shifted by t. No rotation per call, no `liMi`.
 #[inline(never)]
 fn node_leaf_prismatic(model: &Model, i: usize, q: f64, up: bool, F0: &mut [f64; 6], M0: &mut f64) -> Crb {
-    let Yr = Crb::from_origin(&model.body_pl[i]);
+    let Yr = Crb::from_packed(&model.body_pl_c[i]);
     let a = model.axis_pl[i];
     let m = Yr.m;
     let f = [m * a[0], m * a[1], m * a[2]];
@@ -175,7 +180,7 @@ fn node_leaf_prismatic(model: &Model, i: usize, q: f64, up: bool, F0: &mut [f64;
         h[2] * a[0] - h[0] * a[2] + t[2] * f[0] - t[0] * f[2],
         h[0] * a[1] - h[1] * a[0] + t[0] * f[1] - t[1] * f[0],
     ];
-    if up { shift(&Yr, &t) } else { Crb::from_origin(&model.body[i]) }
+    if up { shift(&Yr, &t) } else { Crb::from_packed(&model.body_c[i]) }
 }
 
 /// A revolute joint about coordinate axis K whose `liMi` rotation is
@@ -555,7 +560,7 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             // A leaf prismatic joint: its inertia is its body's.
             *(if carried { &mut carry } else { &mut share }) = node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci]);
         } else {
-            let mut Y = Crb::from_origin(&model.body[i]);
+            let mut Y = Crb::from_packed(&model.body_c[i]);
             if flow & tree::CARRY_IN != 0 {
                 Y.add(&carry);
             }

@@ -108,6 +108,10 @@ pub struct Model {
     /// placement's rotation R (R I Rᵀ, R h; the origin stays at the joint),
     /// for CRBA's leaf prismatic joints.
     pub(crate) body_pl: Vec<OriginInertia>,
+    /// Derived: `body` and `body_pl` packed for CRBA as
+    /// [m, h, I(0,0), I(1,1), I(2,2), I(1,2), I(0,2), I(0,1)].
+    pub(crate) body_c: Vec<[f64; 10]>,
+    pub(crate) body_pl_c: Vec<[f64; 10]>,
     /// Derived: each joint's axis in its parent's orientation (R a).
     pub(crate) axis_pl: Vec<[f64; 3]>,
     /// Derived from `parents`: how each joint's subtree inertia reaches its
@@ -220,6 +224,12 @@ impl Model {
         self.body = self.inertias.iter().map(OriginInertia::from).collect();
         self.body_pl =
             self.body.iter().zip(&self.jointPlacements).map(|(b, pl)| b.transformed(&Se3::new(pl.rotation, Vector3::zeros()))).collect();
+        let pack = |y: &OriginInertia| {
+            let I = &y.I;
+            [y.m, y.h.x, y.h.y, y.h.z, I[(0, 0)], I[(1, 1)], I[(2, 2)], I[(1, 2)], I[(0, 2)], I[(0, 1)]]
+        };
+        self.body_c = self.body.iter().map(pack).collect();
+        self.body_pl_c = self.body_pl.iter().map(pack).collect();
         self.axis_pl = self
             .joints
             .iter()
