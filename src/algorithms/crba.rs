@@ -4,23 +4,31 @@
 //! the joint frames, about the joint origin, with the rotational part kept
 //! as its six distinct entries; moving one to the parent is a rotation
 //! (two-component mixes for coordinate-axis joints) and an origin shift
-//! (sparse when the placement translation lies along one axis). A joint
-//! whose placement rotates about its own axis has one rotation,
-//! Rot_K(θ + q). In depth-first order a joint's first child is processed
-//! just before it, so that child's share arrives in registers; other
-//! children's shares accumulate in `data.Ycrb` (see `Model::crb_flow`).
+//! (sparse when the placement translation lies along one axis or is zero).
+//! A joint whose placement rotates about its own axis has one rotation,
+//! Rot_K(θ + q); a placement that is a quarter turn about another axis
+//! (rpy ±π/2, `JointConst::pl_quarter`: the Panda's) is a signed
+//! permutation, no arithmetic. A prismatic joint without children (the
+//! Panda's fingers) takes its body already turned into the parent's
+//! orientation (`Model::body_pl`): a shift per call. In depth-first order a
+//! joint's first child is processed just before it, so that child's share
+//! goes straight into the carried inertia; other children's shares
+//! accumulate in `data.Ycrb` (see `Model::crb_flow`).
 //!
 //! Fᵢ = Y꜀ᵢ·Sᵢ is a column of Y꜀ᵢ. Each joint's step reads M[k, i] = Sᵢᵀ·Fₖ
 //! for every joint k of its subtree (a component, the columns being in
-//! joint i's frame by then) and carries all those columns to the parent's
-//! frame in one loop, specialised at compile time per joint kind (axis,
-//! placement rotation, translation axis: `jconst`); the lower triangle is
-//! then mirrored.
+//! joint i's frame by then), writes it to both triangles, and carries all
+//! those columns to the parent's frame in one loop, specialised at compile
+//! time per joint kind (axis, placement rotation, quarter turn, translation
+//! axis: `jconst`). A root joint's step needs no rotation (no sine and
+//! cosine); when it turns about z, its children carry only the n_z it reads.
 //!
-//! [`crba`] needs only the joint placements: it writes `data.Ycrb`,
-//! `data.M` (both triangles: M is symmetric), its scratch `data.crb_sc` and
-//! `data.crb_F`, and `data.liMi` only for joints without a fast path (not
-//! `data.jsc`, `data.oMi`). Inside
+//! [`crba`] needs only the joint placements: it writes `data.M` (both
+//! triangles: M is symmetric), its scratch `data.crb_F`, `data.Ycrb` only
+//! as the accumulator of a joint with several children (so after it
+//! `data.Ycrb` does not hold every subtree's composite inertia; the
+//! composite inertias stay in registers), and `data.liMi` only for non-root
+//! joints without a fast path (not `data.jsc`, `data.oMi`). Inside
 //! [`compute_all_terms`](super::compute_all_terms), where the world
 //! placements exist anyway, Fᵢ goes to the world once instead and
 //! M[j, i] = Sⱼᵀ·Fᵢ with the world motion subspaces (the world Jacobian
@@ -30,7 +38,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::kinematics::{shift_inertia, with_joint, JointOps};
 use crate::error::Result;
-use crate::model::{tree, Data, JointConst, Model, Rot3};
+use crate::model::{crba_node_index, tree, Data, JointConst, Model, Rot3};
 use crate::spatial::{sin_cos, Force, OriginInertia, Se3};
 
 /// A composite inertia about the joint origin with the symmetric rotational
@@ -48,6 +56,11 @@ impl Crb {
     fn from_origin(y: &OriginInertia) -> Crb {
         let I = &y.I;
         Crb { m: y.m, h: [y.h.x, y.h.y, y.h.z], I: [I[(0, 0)], I[(1, 1)], I[(2, 2)], I[(1, 2)], I[(0, 2)], I[(0, 1)]] }
+    }
+    /// From `Model::body_c` / `body_pl_c`.
+    #[inline(always)]
+    fn from_packed(y: &[f64; 10]) -> Crb {
+        Crb { m: y[0], h: [y[1], y[2], y[3]], I: [y[4], y[5], y[6], y[7], y[8], y[9]] }
     }
     #[inline(always)]
     fn to_origin(&self) -> OriginInertia {
@@ -150,7 +163,7 @@ fn shift(Y: &Crb, t: &[f64; 3]) -> Crb {
 /// shifted by t. No rotation per call, no `liMi`.
 #[inline(never)]
 fn node_leaf_prismatic(model: &Model, i: usize, q: f64, up: bool, F0: &mut [f64; 6], M0: &mut f64) -> Crb {
-    let Yr = Crb::from_origin(&model.body_pl[i]);
+    let Yr = Crb::from_packed(&model.body_pl_c[i]);
     let a = model.axis_pl[i];
     let m = Yr.m;
     let f = [m * a[0], m * a[1], m * a[2]];
@@ -167,7 +180,7 @@ fn node_leaf_prismatic(model: &Model, i: usize, q: f64, up: bool, F0: &mut [f64;
         h[2] * a[0] - h[0] * a[2] + t[2] * f[0] - t[0] * f[2],
         h[0] * a[1] - h[1] * a[0] + t[0] * f[1] - t[1] * f[0],
     ];
-    if up { shift(&Yr, &t) } else { Crb::from_origin(&model.body[i]) }
+    if up { shift(&Yr, &t) } else { Crb::from_packed(&model.body_c[i]) }
 }
 
 /// A revolute joint about coordinate axis K whose `liMi` rotation is
@@ -325,11 +338,13 @@ impl MOut<'_> {
 /// column loop in registers (inlined into `crba`, 37 copies of it made the
 /// loop bookkeeping spill).
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, const TA: usize>(
     jc: &JointConst,
     sc: (f64, f64),
     Y: &Crb,
     up: bool,
+    zr: bool,
     Fs: &mut [[f64; 6]],
     mut out: MOut,
     yp: &mut Crb,
@@ -347,6 +362,17 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
         return;
     }
     let jo = Fast::<K, PK, D, Q, TA>::new(jc, sc);
+    if zr {
+        // The parent is a root joint about z: its step reads only n_z.
+        F0[5] = jo.act(&F).n[2];
+        for ((m, r), x) in Mk.zip(Fk.iter_mut()) {
+            *m = x[3 + K];
+            *r = *m;
+            x[5] = jo.act(&col_of(x)).n[2];
+        }
+        *yp = jo.to_parent(Y);
+        return;
+    }
     *F0 = col_to(&jo.act(&F));
     for ((m, r), x) in Mk.zip(Fk.iter_mut()) {
         *m = x[3 + K];
@@ -452,26 +478,34 @@ fn from_force(F: &Force) -> Col {
     Col { f: [F.f.x, F.f.y, F.f.z], n: [F.n.x, F.n.y, F.n.z] }
 }
 
-/// Calls `$f::<K, PK, D, Q, TA>$args` for the fast path of `jconst` code
-/// `$code`, quarter turn `$q` and translation axis `$ta`, or evaluates
-/// `$general`.
+/// The fast-path index of code C, quarter turn Q and translation axis T
+/// as a constant pattern (`crba_node_index`).
+struct Idx<const C: u8, const Q: bool, const T: u8>;
+
+impl<const C: u8, const Q: bool, const T: u8> Idx<C, Q, T> {
+    const V: u8 = crba_node_index(C, Q, T) as u8;
+}
+
+/// Calls `$f::<K, PK, D, Q, TA>$args` for the fast path of
+/// [`JointConst::crba_node`] `$node` (one match on one byte), or
+/// evaluates `$general`.
 macro_rules! dispatch {
-    ($code:expr, $q:expr, $ta:expr, $f:ident $args:tt, $general:expr) => {
-        dispatch!(@ $code, $q, $ta, $f $args, $general,
+    ($node:expr, $f:ident $args:tt, $general:expr) => {
+        dispatch!(@ $node, $f $args, $general,
             (1, 0, 0, false, false) (2, 0, 1, true, false) (3, 0, 2, true, false) (4, 0, 0, false, false)
             (5, 1, 0, true, false) (6, 1, 1, false, false) (7, 1, 2, true, false) (8, 1, 1, false, false)
             (9, 2, 0, true, false) (10, 2, 1, true, false) (11, 2, 2, false, false) (12, 2, 2, false, false)
             (2, 0, 1, true, true) (3, 0, 2, true, true) (5, 1, 0, true, true)
             (7, 1, 2, true, true) (9, 2, 0, true, true) (10, 2, 1, true, true))
     };
-    (@ $code:expr, $q:expr, $ta:expr, $f:ident $args:tt, $general:expr, $(($c:literal, $K:literal, $PK:literal, $D:literal, $Q:literal))*) => {
-        match ($code, $q, $ta) {
+    (@ $node:expr, $f:ident $args:tt, $general:expr, $(($c:literal, $K:literal, $PK:literal, $D:literal, $Q:literal))*) => {
+        match $node {
             $(
-                ($c, $Q, 0) => $f::<$K, $PK, $D, $Q, 0> $args,
-                ($c, $Q, 1) => $f::<$K, $PK, $D, $Q, 1> $args,
-                ($c, $Q, 2) => $f::<$K, $PK, $D, $Q, 2> $args,
-                ($c, $Q, 4) => $f::<$K, $PK, $D, $Q, 4> $args,
-                ($c, $Q, _) => $f::<$K, $PK, $D, $Q, 3> $args,
+                Idx::<$c, $Q, 0>::V => $f::<$K, $PK, $D, $Q, 0> $args,
+                Idx::<$c, $Q, 1>::V => $f::<$K, $PK, $D, $Q, 1> $args,
+                Idx::<$c, $Q, 2>::V => $f::<$K, $PK, $D, $Q, 2> $args,
+                Idx::<$c, $Q, 3>::V => $f::<$K, $PK, $D, $Q, 3> $args,
+                Idx::<$c, $Q, 4>::V => $f::<$K, $PK, $D, $Q, 4> $args,
             )*
             _ => $general,
         }
@@ -511,16 +545,12 @@ fn joint_rotation(model: &Model, liMi: &mut [Se3], i: usize, jc: &JointConst, q:
 /// M(q) into `data.M`.
 pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_vector("q", q)?;
-    let n = model.njoints;
     let nv = model.nv;
     let mut carry = Crb { m: 0.0, h: [0.0; 3], I: [0.0; 6] };
     let mut share = carry;
     let M = data.M.as_mut_slice();
-    for i in (1..n).rev() {
-        let flow = model.crb_flow[i];
-        let p = model.parents[i];
-        let jc = &model.jconst[i];
-        let end = model.subtree_end[i];
+    let joints = model.crb_flow.iter().zip(&model.parents).zip(&model.jconst).zip(&model.subtree_end);
+    for (i, (((&flow, &p), jc), &end)) in joints.enumerate().skip(1).rev() {
         let up = p > 0;
         let ci = i - 1;
         // Y's share of the parent's composite inertia: straight into `carry`
@@ -528,17 +558,15 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
         let carried = flow & tree::CARRY_OUT != 0;
         if !jc.revolute && end == i + 1 {
             // A leaf prismatic joint: its inertia is its body's.
-            data.Ycrb[i] = model.body[i];
             *(if carried { &mut carry } else { &mut share }) = node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci]);
         } else {
-            let mut Y = Crb::from_origin(&model.body[i]);
+            let mut Y = Crb::from_packed(&model.body_c[i]);
             if flow & tree::CARRY_IN != 0 {
                 Y.add(&carry);
             }
             if flow & tree::MEM_IN != 0 {
                 Y.add(&Crb::from_origin(&data.Ycrb[i]));
             }
-            data.Ycrb[i] = Y.to_origin();
             // A root joint's columns stay in its frame: no rotation needed.
             let sc = if up { joint_rotation(model, &mut data.liMi, i, jc, q[ci]) } else { (0.0, 1.0) };
             // Column i of M from the diagonal down, and row i right of it.
@@ -546,11 +574,10 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             let out = MOut { col: &mut left[ci * nv + ci..ci * nv + end - 1], row: right.get_mut(ci..).unwrap_or(&mut []), nv };
             let Fs = &mut data.crb_F[i..end];
             let yp = if carried { &mut carry } else { &mut share };
+            let zr = flow & tree::TO_ROOT_Z != 0;
             dispatch!(
-                jc.code,
-                jc.pl_quarter != 0.0,
-                jc.t_axis,
-                node_fast(jc, sc, &Y, up, Fs, out, yp),
+                jc.crba_node,
+                node_fast(jc, sc, &Y, up, zr, Fs, out, yp),
                 node_other(model, &data.liMi, i, &Y, up, Fs, out, yp)
             );
         }

@@ -280,6 +280,15 @@ pub struct JointConst {
     pub pr_sign: f64,
     /// See `pr_sign`.
     pub pr_dir: Vector3<f64>,
+    /// CRBA's fast path for this joint: [`crba_node_index`] of `code`,
+    /// quarter turn and `t_axis`, or 0 (none) when `code` is 0.
+    pub crba_node: u8,
+}
+
+/// The index of CRBA's fast path for fast-path code `code` (1..=12),
+/// quarter turn `quarter` and translation axis `t_axis` (0..=4).
+pub const fn crba_node_index(code: u8, quarter: bool, t_axis: u8) -> usize {
+    (code as usize * 2 + quarter as usize) * 5 + t_axis as usize
 }
 
 /// A placement rotation whose cosine is below this (and sine ±1 within
@@ -328,8 +337,10 @@ impl JointConst {
         let kin = Self::kin_code(jm, &pl_rot);
         let av = jm.axis.vector();
         let pr_sign = av.iter().copied().find(|x| x.abs() == 1.0).unwrap_or(1.0);
+        let crba_node = if code == 0 { 0 } else { crba_node_index(code, pl_quarter != 0.0, t_axis) as u8 };
         JointConst {
             pl_quarter,
+            crba_node,
             code,
             pl_sc,
             t_axis,

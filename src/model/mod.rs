@@ -17,7 +17,7 @@ mod joint;
 mod urdf;
 
 pub use data::Data;
-pub use joint::{Axis, JointConst, JointKind, JointModel, Rot3};
+pub use joint::{crba_node_index, Axis, JointConst, JointKind, JointModel, Rot3};
 
 use nalgebra::{DVector, Vector3};
 
@@ -108,6 +108,10 @@ pub struct Model {
     /// placement's rotation R (R I Rᵀ, R h; the origin stays at the joint),
     /// for CRBA's leaf prismatic joints.
     pub(crate) body_pl: Vec<OriginInertia>,
+    /// Derived: `body` and `body_pl` packed for CRBA as
+    /// [m, h, I(0,0), I(1,1), I(2,2), I(1,2), I(0,2), I(0,1)].
+    pub(crate) body_c: Vec<[f64; 10]>,
+    pub(crate) body_pl_c: Vec<[f64; 10]>,
     /// Derived: each joint's axis in its parent's orientation (R a).
     pub(crate) axis_pl: Vec<[f64; 3]>,
     /// Derived from `parents`: how each joint's subtree inertia reaches its
@@ -133,6 +137,11 @@ pub(crate) mod tree {
     pub const CARRY_IN: u8 = 8;
     /// Some child other than the next joint (the accumulator is set).
     pub const MEM_IN: u8 = 16;
+    /// The parent is a root joint (its parent is the universe).
+    pub const TO_ROOT: u8 = 32;
+    /// The parent is a root revolute joint about z (set by
+    /// `Model::update_derived`, which knows the joints).
+    pub const TO_ROOT_Z: u8 = 64;
 
     /// The flags of every joint from the parent indices (depth-first order).
     pub fn flows(parents: &[usize]) -> Vec<u8> {
@@ -142,6 +151,9 @@ pub(crate) mod tree {
             let p = parents[i];
             if p == 0 {
                 continue;
+            }
+            if parents[p] == 0 {
+                out[i] |= TO_ROOT;
             }
             if p + 1 == i {
                 out[i] |= CARRY_OUT;
@@ -212,6 +224,12 @@ impl Model {
         self.body = self.inertias.iter().map(OriginInertia::from).collect();
         self.body_pl =
             self.body.iter().zip(&self.jointPlacements).map(|(b, pl)| b.transformed(&Se3::new(pl.rotation, Vector3::zeros()))).collect();
+        let pack = |y: &OriginInertia| {
+            let I = &y.I;
+            [y.m, y.h.x, y.h.y, y.h.z, I[(0, 0)], I[(1, 1)], I[(2, 2)], I[(1, 2)], I[(0, 2)], I[(0, 1)]]
+        };
+        self.body_c = self.body.iter().map(pack).collect();
+        self.body_pl_c = self.body_pl.iter().map(pack).collect();
         self.axis_pl = self
             .joints
             .iter()
@@ -222,6 +240,11 @@ impl Model {
             })
             .collect();
         self.crb_flow = tree::flows(&self.parents);
+        for (flow, &p) in self.crb_flow.iter_mut().zip(&self.parents) {
+            if *flow & tree::TO_ROOT != 0 && self.jconst[p].revolute && self.jconst[p].axis_k == 2 {
+                *flow |= tree::TO_ROOT_Z;
+            }
+        }
         self.subtree_end = tree::ends(&self.parents);
     }
 
