@@ -13,27 +13,9 @@ use nalgebra::Matrix6xX;
 use task_space_control::algorithms::*;
 use task_space_control::{cli, Data, Model};
 
-struct States {
-    q: Vec<Vec<f64>>,
-    v: Vec<Vec<f64>>,
-    a: Vec<Vec<f64>>,
-    tau: Vec<Vec<f64>>,
-}
-
-fn states(n: usize, nv: usize) -> States {
-    let mut s: u64 = 42;
-    let mut next = move |lo: f64, hi: f64| {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    };
-    let mut gen = |lo: f64, hi: f64| -> Vec<Vec<f64>> { (0..n).map(|_| (0..nv).map(|_| next(lo, hi)).collect()).collect() };
-    let pi = std::f64::consts::PI;
-    States { q: gen(-pi, pi), v: gen(-2.0, 2.0), a: gen(-5.0, 5.0), tau: gen(-20.0, 20.0) }
-}
+#[path = "common/states.rs"]
+mod states;
+use states::states;
 
 fn bench(c: &mut Criterion) {
     let ur5 = Model::from_urdf_str(cli::UR5_URDF).expect("UR5");

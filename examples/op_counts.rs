@@ -27,20 +27,13 @@ use nalgebra::Matrix6xX;
 use task_space_control::algorithms::*;
 use task_space_control::{cli, Data, Model};
 
+#[path = "../benches/common/states.rs"]
+mod bench_states;
+
+/// The bench's states, one `[q, v, a, tau]` per state.
 fn states(n: usize, nv: usize) -> Vec<St> {
-    let mut s: u64 = 42;
-    let mut next = move |lo: f64, hi: f64| {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    };
-    let pi = std::f64::consts::PI;
-    let mut gen = |lo: f64, hi: f64| -> Vec<Vec<f64>> { (0..n).map(|_| (0..nv).map(|_| next(lo, hi)).collect()).collect() };
-    let (q, v, a, t) = (gen(-pi, pi), gen(-2.0, 2.0), gen(-5.0, 5.0), gen(-20.0, 20.0));
-    (0..n).map(|i| [q[i].clone(), v[i].clone(), a[i].clone(), t[i].clone()]).collect()
+    let s = bench_states::states(n, nv);
+    (0..n).map(|i| [s.q[i].clone(), s.v[i].clone(), s.a[i].clone(), s.tau[i].clone()]).collect()
 }
 
 type St = [Vec<f64>; 4];
