@@ -10,7 +10,7 @@
 //! (rpy ±π/2, `JointConst::pl_quarter`: the Panda's) is a signed
 //! permutation, no arithmetic. A prismatic joint without children (the
 //! Panda's fingers) takes its body already turned into the parent's
-//! orientation (`Model::body_pl`): a shift per call. In depth-first order a
+//! orientation (`Model::body_pl_c`): a shift per call. In depth-first order a
 //! joint's first child is processed just before it, so that child's share
 //! goes straight into the carried inertia; other children's shares
 //! accumulate in `data.Ycrb` (see `Model::crb_flow`).
@@ -157,14 +157,15 @@ fn shift(Y: &Crb, t: &[f64; 3]) -> Crb {
 
 /// The step of a prismatic joint without children (the Panda's fingers):
 /// its composite inertia is its body, already turned into the parent's
-/// orientation (`Model::body_pl`), so with a' = R a (`Model::axis_pl`) and
+/// orientation (`Model::body_pl_c`), so with a' = R a (`JointConst::pr_dir`) and
 /// t = placement translation + q a': M[i, i] = a'·(m a'), F in the parent's
 /// frame = (m a', h' × a' + t × m a'), and the parent's share is that body
 /// shifted by t. No rotation per call, no `liMi`.
 #[inline(never)]
 fn node_leaf_prismatic(model: &Model, i: usize, q: f64, up: bool, F0: &mut [f64; 6], M0: &mut f64) -> Crb {
     let Yr = Crb::from_packed(&model.body_pl_c[i]);
-    let a = model.axis_pl[i];
+    let d = model.jconst[i].pr_dir;
+    let a = [d.x, d.y, d.z];
     let m = Yr.m;
     let f = [m * a[0], m * a[1], m * a[2]];
     *M0 = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];

@@ -104,16 +104,14 @@ pub struct Model {
     pub(crate) jconst: Vec<JointConst>,
     /// Derived from `inertias`: each body's inertia about its joint origin.
     pub(crate) body: Vec<OriginInertia>,
-    /// Derived: `body` turned into the parent's orientation by the joint
-    /// placement's rotation R (R I Rᵀ, R h; the origin stays at the joint),
-    /// for CRBA's leaf prismatic joints.
-    pub(crate) body_pl: Vec<OriginInertia>,
-    /// Derived: `body` and `body_pl` packed for CRBA as
+    /// Derived: `body` packed for CRBA as
     /// [m, h, I(0,0), I(1,1), I(2,2), I(1,2), I(0,2), I(0,1)].
     pub(crate) body_c: Vec<[f64; 10]>,
+    /// Derived: `body` turned into the parent's orientation by the joint
+    /// placement's rotation R (R I Rᵀ, R h; the origin stays at the joint),
+    /// packed as `body_c`, for CRBA's leaf prismatic joints (whose axis in
+    /// that orientation is `jconst[i].pr_dir`).
     pub(crate) body_pl_c: Vec<[f64; 10]>,
-    /// Derived: each joint's axis in its parent's orientation (R a).
-    pub(crate) axis_pl: Vec<[f64; 3]>,
     /// Derived from `parents`: how each joint's subtree inertia reaches its
     /// parent in CRBA's backward pass (`tree::*` flags).
     pub(crate) crb_flow: Vec<u8>,
@@ -222,23 +220,14 @@ impl Model {
     pub fn update_derived(&mut self) {
         self.jconst = self.joints.iter().zip(&self.jointPlacements).map(|(j, p)| JointConst::new(j, p)).collect();
         self.body = self.inertias.iter().map(OriginInertia::from).collect();
-        self.body_pl =
+        let body_pl: Vec<OriginInertia> =
             self.body.iter().zip(&self.jointPlacements).map(|(b, pl)| b.transformed(&Se3::new(pl.rotation, Vector3::zeros()))).collect();
         let pack = |y: &OriginInertia| {
             let I = &y.I;
             [y.m, y.h.x, y.h.y, y.h.z, I[(0, 0)], I[(1, 1)], I[(2, 2)], I[(1, 2)], I[(0, 2)], I[(0, 1)]]
         };
         self.body_c = self.body.iter().map(pack).collect();
-        self.body_pl_c = self.body_pl.iter().map(pack).collect();
-        self.axis_pl = self
-            .joints
-            .iter()
-            .zip(&self.jointPlacements)
-            .map(|(j, pl)| {
-                let a = pl.rotation * j.axis.vector();
-                [a.x, a.y, a.z]
-            })
-            .collect();
+        self.body_pl_c = body_pl.iter().map(pack).collect();
         self.crb_flow = tree::flows(&self.parents);
         for (flow, &p) in self.crb_flow.iter_mut().zip(&self.parents) {
             if *flow & tree::TO_ROOT != 0 && self.jconst[p].revolute && self.jconst[p].axis_k == 2 {

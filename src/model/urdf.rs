@@ -136,10 +136,8 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         supports: vec![Vec::new()],
         jconst: Vec::new(),
         body: Vec::new(),
-        body_pl: Vec::new(),
         body_c: Vec::new(),
         body_pl_c: Vec::new(),
-        axis_pl: Vec::new(),
         crb_flow: Vec::new(),
         subtree_end: Vec::new(),
     };
