@@ -53,7 +53,9 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
         let (p, d) = (log.require(axis)?, log.require(&format!("{axis}_des"))?);
         errors.push(p.iter().zip(d).map(|(p, d)| p - d).collect::<Vec<f64>>());
     }
-    let eo: Vec<f64> = (0..log.len()).map(|k| ["eo_x", "eo_y", "eo_z"].iter().map(|c| log.column(c).map_or(0.0, |v| v[k] * v[k])).sum::<f64>().sqrt()).collect();
+    let eo: Vec<f64> = (0..log.len())
+        .map(|k| ["eo_x", "eo_y", "eo_z"].iter().map(|c| log.column(c).map_or(0.0, |v| v[k] * v[k])).sum::<f64>().sqrt())
+        .collect();
     println!("cartesian_impedance on {preset}: {} steps", outcome.steps);
     for (axis, e) in ["x", "y", "z"].iter().zip(&errors) {
         println!("  rms error {axis}: {:.3} mm, final {:.3} mm", 1e3 * rms(e.clone()), 1e3 * e.last().copied().unwrap_or(f64::NAN));

@@ -104,7 +104,10 @@ fn main() {
         (Model::from_urdf_str(cli::UR5_URDF).expect("UR5"), "ee_link")
     } else {
         let dir = std::env::var("EXAMPLE_ROBOT_DATA").expect("EXAMPLE_ROBOT_DATA");
-        (Model::from_urdf_file(std::path::Path::new(&dir).join("robots/panda_description/urdf/panda.urdf")).expect("Panda"), "panda_hand_tcp")
+        (
+            Model::from_urdf_file(std::path::Path::new(&dir).join("robots/panda_description/urdf/panda.urdf")).expect("Panda"),
+            "panda_hand_tcp",
+        )
     };
     if std::env::var("OP_HASH").is_ok() {
         hashes(&model, model.frame_id(frame).expect("frame"));

@@ -68,7 +68,9 @@ pub enum Error {
         mass: f64,
     },
     /// A link whose rotational inertia is not symmetric positive definite.
-    #[error("link `{link}` has an inertia that is not positive definite (ixx={ixx}, iyy={iyy}, izz={izz}, ixy={ixy}, ixz={ixz}, iyz={iyz})")]
+    #[error(
+        "link `{link}` has an inertia that is not positive definite (ixx={ixx}, iyy={iyy}, izz={izz}, ixy={ixy}, ixz={ixz}, iyz={iyz})"
+    )]
     InertiaNotPositiveDefinite {
         /// The link.
         link: String,

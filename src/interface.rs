@@ -151,7 +151,10 @@ impl JointMap {
     /// message field shorter than the name list is an error naming it.
     pub fn gather(&self, what: &str, src: &[f64], dst: &mut [f64]) -> Result<(), InputError> {
         if src.len() != self.names.len() {
-            return Err(InputError::new(InputKind::ShortField, format!("joint state `{what}` has {} entries for {} names", src.len(), self.names.len())));
+            return Err(InputError::new(
+                InputKind::ShortField,
+                format!("joint state `{what}` has {} entries for {} names", src.len(), self.names.len()),
+            ));
         }
         for (d, &i) in dst.iter_mut().zip(&self.index) {
             let v = src[i];
@@ -196,7 +199,10 @@ impl StateBounds {
             for (i, &x) in xs.iter().enumerate() {
                 if x.abs() > max {
                     let name = names.get(i).map_or("?", |s| s.as_str());
-                    return Err(InputError::new(InputKind::BeyondBound, format!("joint state `{what}` of `{name}` = {x:e} is beyond the sanity bound ±{max} (~max_joint_{what})")));
+                    return Err(InputError::new(
+                        InputKind::BeyondBound,
+                        format!("joint state `{what}` of `{name}` = {x:e} is beyond the sanity bound ±{max} (~max_joint_{what})"),
+                    ));
                 }
             }
         }
@@ -316,7 +322,14 @@ pub fn ee_markers(p: &Vector3<f64>, p_des: &Vector3<f64>, R_des: Option<&Matrix3
         let colors: [Rgba; 3] = [[1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
         for k in 0..3 {
             let tip = p_des + R.column(k) * 0.1;
-            out.push(MarkerSpec { id: 2 + k as i32, ns: "ee_des_axes", shape: MarkerShape::Arrow, points: [*p_des, tip], scale: [0.01, 0.02, 0.02], color: colors[k] });
+            out.push(MarkerSpec {
+                id: 2 + k as i32,
+                ns: "ee_des_axes",
+                shape: MarkerShape::Arrow,
+                points: [*p_des, tip],
+                scale: [0.01, 0.02, 0.02],
+                color: colors[k],
+            });
         }
     }
     out
@@ -328,7 +341,14 @@ pub fn force_arrow(p: &Vector3<f64>, force: &Vector3<f64>) -> Option<MarkerSpec>
     if force.norm() == 0.0 {
         return None;
     }
-    Some(MarkerSpec { id: 0, ns: "force", shape: MarkerShape::Arrow, points: [*p, p + force / 100.0], scale: [0.02, 0.04, 0.02], color: [0.0, 1.0, 0.0, 1.0] })
+    Some(MarkerSpec {
+        id: 0,
+        ns: "force",
+        shape: MarkerShape::Arrow,
+        points: [*p, p + force / 100.0],
+        scale: [0.02, 0.04, 0.02],
+        color: [0.0, 1.0, 0.0, 1.0],
+    })
 }
 
 /// Longest run of additions [`StepClock`] does to reach a step; beyond it
@@ -424,7 +444,13 @@ pub struct JointCommand {
 impl JointCommand {
     /// All zeros, for `n` joints.
     pub fn zeros(n: usize) -> Self {
-        Self { q_des: vec![0.0; n], v_des: vec![0.0; n], tau_ffwd: vec![0.0; n], map: None, scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]] }
+        Self {
+            q_des: vec![0.0; n],
+            v_des: vec![0.0; n],
+            tau_ffwd: vec![0.0; n],
+            map: None,
+            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+        }
     }
 
     /// Takes a command message: its fields matched to `model_names` by
@@ -433,7 +459,14 @@ impl JointCommand {
     /// joint, a field of the wrong length, a non-finite value, a name given
     /// twice, a message with no names and no values) the previous command
     /// is kept and the error names the problem.
-    pub fn update(&mut self, model_names: &[String], names: &[String], position: &[f64], velocity: &[f64], effort: &[f64]) -> Result<(), InputError> {
+    pub fn update(
+        &mut self,
+        model_names: &[String],
+        names: &[String],
+        position: &[f64],
+        velocity: &[f64],
+        effort: &[f64],
+    ) -> Result<(), InputError> {
         let n = model_names.len();
         if names.is_empty() && position.is_empty() && velocity.is_empty() && effort.is_empty() {
             return Err(InputError::new(InputKind::Empty, "command has no names and no values".into()));
@@ -1170,12 +1203,18 @@ mod tests {
         // On a 7-joint arm with a 6-joint preset: q0 goes first, so the
         // settings named before it are not refused for the preset's q0.
         let mut live = LiveConfig::new("2.1", 7).unwrap();
-        let s: BTreeMap<String, String> =
-            [("dx", "200"), ("frame", "tool"), ("kq", "1,2,3,4,5,6,7"), ("q0", "0,0,0,0,0,0,0.5")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        let s: BTreeMap<String, String> = [("dx", "200"), ("frame", "tool"), ("kq", "1,2,3,4,5,6,7"), ("q0", "0,0,0,0,0,0,0.5")]
+            .iter()
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+            .collect();
         let u = live.update(&s).unwrap();
         assert!(u.refused.is_empty(), "{:?}", u.refused);
-        assert_eq!((u.config.q0.len(), u.config.frame.as_str(), u.config.controller.gains.kq.len(), u.config.controller.gains.dx), (7, "tool", 7, [200.0; 3]));
-        let s: BTreeMap<String, String> = [("dx", "200"), ("q0", "0,0,0,0,0,0")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        assert_eq!(
+            (u.config.q0.len(), u.config.frame.as_str(), u.config.controller.gains.kq.len(), u.config.controller.gains.dx),
+            (7, "tool", 7, [200.0; 3])
+        );
+        let s: BTreeMap<String, String> =
+            [("dx", "200"), ("q0", "0,0,0,0,0,0")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
         let u = live.update(&s).unwrap();
         assert!(u.refused.iter().any(|r| r.contains("`q0`")), "{:?}", u.refused);
         let order: Vec<&str> = settings_in_order(&s).map(|(n, _)| n.as_str()).collect();
@@ -1298,7 +1337,10 @@ mod tests {
         let model = names(&["a", "b", "c"]);
         let mut cmd = JointCommand::zeros(3);
         cmd.update(&model, &names(&["c", "a", "b"]), &[3.0, 1.0, 2.0], &[], &[30.0, 10.0, 20.0]).unwrap();
-        assert_eq!((cmd.q_des.clone(), cmd.v_des.clone(), cmd.tau_ffwd.clone()), (vec![1.0, 2.0, 3.0], vec![0.0; 3], vec![10.0, 20.0, 30.0]));
+        assert_eq!(
+            (cmd.q_des.clone(), cmd.v_des.clone(), cmd.tau_ffwd.clone()),
+            (vec![1.0, 2.0, 3.0], vec![0.0; 3], vec![10.0, 20.0, 30.0])
+        );
         let before = cmd.clone();
         assert!(cmd.update(&model, &names(&["c", "a", "b"]), &[1.0], &[], &[]).is_err());
         assert!(cmd.update(&model, &names(&["c", "a", "b"]), &[], &[], &[f64::NAN, 0.0, 0.0]).is_err());
@@ -1360,7 +1402,8 @@ mod tests {
     #[test]
     fn live_settings_build_a_config_and_refuse_bad_ones_by_name() {
         let mut live = LiveConfig::new("1.4", 6).unwrap();
-        let mut s: BTreeMap<String, String> = [("exercise", "1.4"), ("controller", "")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        let mut s: BTreeMap<String, String> =
+            [("exercise", "1.4"), ("controller", "")].iter().map(|(a, b)| (a.to_string(), b.to_string())).collect();
         let u = live.update(&s).unwrap();
         assert_eq!(u.config.controller.kind.name(), "cartesian_pd");
         assert!(u.refused.is_empty());

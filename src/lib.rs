@@ -147,9 +147,9 @@ pub mod control;
 pub mod experiment;
 pub mod interface;
 pub mod orientation;
+pub mod reconfigure;
 #[cfg(feature = "ros")]
 pub mod ros;
-pub mod reconfigure;
 pub mod sim;
 pub mod target_handle;
 pub mod tcpros_wire;

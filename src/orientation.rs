@@ -40,11 +40,7 @@ pub use crate::spatial::skew;
 /// `unskew(skew(v)) = v`, and for a rotation matrix of angle Δθ about r̂,
 /// `unskew(R) = sin Δθ·r̂` (half the vector of lab eq. 16's numerator).
 pub fn unskew(S: &Matrix3<f64>) -> Vector3<f64> {
-    Vector3::new(
-        0.5 * (S[(2, 1)] - S[(1, 2)]),
-        0.5 * (S[(0, 2)] - S[(2, 0)]),
-        0.5 * (S[(1, 0)] - S[(0, 1)]),
-    )
+    Vector3::new(0.5 * (S[(2, 1)] - S[(1, 2)]), 0.5 * (S[(0, 2)] - S[(2, 0)]), 0.5 * (S[(1, 0)] - S[(0, 1)]))
 }
 
 /// The exponential map of so(3) (Rodrigues' formula): the rotation of angle
@@ -167,39 +163,19 @@ pub fn rot2quat(R: &Matrix3<f64>) -> Quat {
     let mut q = if t >= r00 && t >= r11 && t >= r22 {
         let w = 0.5 * (1.0 + t).max(0.0).sqrt();
         let f = 0.25 / w;
-        Quat::new(
-            w,
-            (R[(2, 1)] - R[(1, 2)]) * f,
-            (R[(0, 2)] - R[(2, 0)]) * f,
-            (R[(1, 0)] - R[(0, 1)]) * f,
-        )
+        Quat::new(w, (R[(2, 1)] - R[(1, 2)]) * f, (R[(0, 2)] - R[(2, 0)]) * f, (R[(1, 0)] - R[(0, 1)]) * f)
     } else if r00 >= r11 && r00 >= r22 {
         let x = 0.5 * (1.0 + r00 - r11 - r22).max(0.0).sqrt();
         let f = 0.25 / x;
-        Quat::new(
-            (R[(2, 1)] - R[(1, 2)]) * f,
-            x,
-            (R[(0, 1)] + R[(1, 0)]) * f,
-            (R[(0, 2)] + R[(2, 0)]) * f,
-        )
+        Quat::new((R[(2, 1)] - R[(1, 2)]) * f, x, (R[(0, 1)] + R[(1, 0)]) * f, (R[(0, 2)] + R[(2, 0)]) * f)
     } else if r11 >= r22 {
         let y = 0.5 * (1.0 - r00 + r11 - r22).max(0.0).sqrt();
         let f = 0.25 / y;
-        Quat::new(
-            (R[(0, 2)] - R[(2, 0)]) * f,
-            (R[(0, 1)] + R[(1, 0)]) * f,
-            y,
-            (R[(1, 2)] + R[(2, 1)]) * f,
-        )
+        Quat::new((R[(0, 2)] - R[(2, 0)]) * f, (R[(0, 1)] + R[(1, 0)]) * f, y, (R[(1, 2)] + R[(2, 1)]) * f)
     } else {
         let z = 0.5 * (1.0 - r00 - r11 + r22).max(0.0).sqrt();
         let f = 0.25 / z;
-        Quat::new(
-            (R[(1, 0)] - R[(0, 1)]) * f,
-            (R[(0, 2)] + R[(2, 0)]) * f,
-            (R[(1, 2)] + R[(2, 1)]) * f,
-            z,
-        )
+        Quat::new((R[(1, 0)] - R[(0, 1)]) * f, (R[(0, 2)] + R[(2, 0)]) * f, (R[(1, 2)] + R[(2, 1)]) * f, z)
     };
     let n = q.norm();
     if n > 0.0 && n.is_finite() {
@@ -340,17 +316,7 @@ pub fn t_omega_dot(rpy: &Vector3<f64>, rpy_dot: &Vector3<f64>) -> Matrix3<f64> {
     let (sp, cp) = rpy[1].sin_cos();
     let (sy, cy) = rpy[2].sin_cos();
     let (pd, yd) = (rpy_dot[1], rpy_dot[2]);
-    Matrix3::new(
-        -sp * cy * pd - cp * sy * yd,
-        -cy * yd,
-        0.0,
-        -sp * sy * pd + cp * cy * yd,
-        -sy * yd,
-        0.0,
-        -cp * pd,
-        0.0,
-        0.0,
-    )
+    Matrix3::new(-sp * cy * pd - cp * sy * yd, -cy * yd, 0.0, -sp * sy * pd + cp * cy * yd, -sy * yd, 0.0, -cp * pd, 0.0, 0.0)
 }
 
 /// Angle unwrapping of Euler angles (lab 3.4): each component is moved by
@@ -440,11 +406,7 @@ mod tests {
             lo + (hi - lo) * u
         }
         fn vec(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
-            Vector3::new(
-                self.uniform(lo, hi),
-                self.uniform(lo, hi),
-                self.uniform(lo, hi),
-            )
+            Vector3::new(self.uniform(lo, hi), self.uniform(lo, hi), self.uniform(lo, hi))
         }
         fn unit(&mut self) -> Vector3<f64> {
             loop {
@@ -516,11 +478,8 @@ mod tests {
     fn euler_round_trip_for_random_angles_away_from_gimbal_lock() {
         let mut rng = Rng(3);
         for _ in 0..1000 {
-            let rpy = Vector3::new(
-                rng.uniform(-PI + 1e-9, PI),
-                rng.uniform(-FRAC_PI_2 + 1e-3, FRAC_PI_2 - 1e-3),
-                rng.uniform(-PI + 1e-9, PI),
-            );
+            let rpy =
+                Vector3::new(rng.uniform(-PI + 1e-9, PI), rng.uniform(-FRAC_PI_2 + 1e-3, FRAC_PI_2 - 1e-3), rng.uniform(-PI + 1e-9, PI));
             let back = rot2eul(&eul2rot(&rpy));
             assert!((back - rpy).norm() < 1e-11, "rpy {rpy:?} back {back:?}");
         }
@@ -556,20 +515,13 @@ mod tests {
         let mut rng = Rng(4);
         let h = 1e-6;
         for _ in 0..100 {
-            let rpy = Vector3::new(
-                rng.uniform(-PI, PI),
-                rng.uniform(-1.4, 1.4),
-                rng.uniform(-PI, PI),
-            );
+            let rpy = Vector3::new(rng.uniform(-PI, PI), rng.uniform(-1.4, 1.4), rng.uniform(-PI, PI));
             let rate = rng.vec(-3.0, 3.0);
             let R = eul2rot(&rpy);
             let Rdot = (eul2rot(&(rpy + rate * h)) - eul2rot(&(rpy - rate * h))) / (2.0 * h);
             let omega_fd = unskew(&(Rdot * R.transpose()));
             let omega = t_omega(&rpy) * rate;
-            assert!(
-                (omega_fd - omega).norm() < 1e-8,
-                "{omega_fd:?} vs {omega:?}"
-            );
+            assert!((omega_fd - omega).norm() < 1e-8, "{omega_fd:?} vs {omega:?}");
         }
     }
 
@@ -607,10 +559,7 @@ mod tests {
                 let w = axis * angle;
                 let R = exp_so3(&w);
                 let e = angle_axis_atan2(&R);
-                assert!(
-                    (e - w).norm() < 1e-15 + 1e-12 * angle,
-                    "atan2 {angle}: {e:?} vs {w:?}"
-                );
+                assert!((e - w).norm() < 1e-15 + 1e-12 * angle, "atan2 {angle}: {e:?} vs {w:?}");
             }
             // acos: good to 1e-13 at 1e-3, only to ~1e-10 at 1e-6.
             let w = axis * 1e-3;
@@ -627,15 +576,8 @@ mod tests {
         for axis in axes() {
             for &angle in &[PI - 1e-6, PI - 1e-9, PI] {
                 let R = exp_so3(&(axis * angle));
-                for (name, e) in [
-                    ("acos", angle_axis_acos(&R)),
-                    ("atan2", angle_axis_atan2(&R)),
-                ] {
-                    assert!(
-                        (e.norm() - angle).abs() < 2e-8,
-                        "{name} {angle}: |e| = {}",
-                        e.norm()
-                    );
+                for (name, e) in [("acos", angle_axis_acos(&R)), ("atan2", angle_axis_atan2(&R))] {
+                    assert!((e.norm() - angle).abs() < 2e-8, "{name} {angle}: |e| = {}", e.norm());
                     assert!(max_abs(&(exp_so3(&e) - R)) < 1e-8, "{name} {angle}");
                     // Off π the axis keeps its sign, at π either sign is right.
                     let cos = e.normalize().dot(&axis);
@@ -749,10 +691,7 @@ mod tests {
             let qw = quaternion_error_world(&Re, &Rd);
             assert!((qw.norm() - (theta / 2.0).sin()).abs() < 1e-14);
             if theta > 1e-6 {
-                assert!(
-                    (qw.normalize() - e.normalize()).norm() < 1e-10,
-                    "{qw:?} vs {e:?}"
-                );
+                assert!((qw.normalize() - e.normalize()).norm() < 1e-10, "{qw:?} vs {e:?}");
             }
             // local = w_R_eᵀ · world
             let ql = quaternion_error_local(&Re, &Rd);
@@ -805,9 +744,7 @@ mod tests {
             }
             prev_wrapped = wrapped;
             let out = unwrapper.unwrap(&Vector3::new(wrapped, 0.0, -wrapped));
-            max_err = max_err
-                .max((out[0] - roll).abs())
-                .max((out[2] + roll).abs());
+            max_err = max_err.max((out[0] - roll).abs()).max((out[2] + roll).abs());
             assert_eq!(out[1], 0.0);
         }
         assert!(wrapped_jumps >= 4, "the test signal must actually wrap");

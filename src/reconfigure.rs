@@ -165,7 +165,15 @@ impl ParamSpec {
     fn double(name: String, description: String, min: f64, max: f64, default: f64) -> Self {
         // The range always holds the default (a preset's own large gain).
         let max = if default > max { default } else { max };
-        Self { name, kind: ParamType::Double, description, min: ParamValue::Double(min), max: ParamValue::Double(max), default: ParamValue::Double(default), choices: Vec::new() }
+        Self {
+            name,
+            kind: ParamType::Double,
+            description,
+            min: ParamValue::Double(min),
+            max: ParamValue::Double(max),
+            default: ParamValue::Double(default),
+            choices: Vec::new(),
+        }
     }
 
     fn text(name: &str, description: &str, default: String, choices: Vec<EnumChoice>) -> Self {
@@ -207,7 +215,13 @@ impl ParamSpec {
     /// is finite and within [min, max]. The error names the parameter.
     pub fn check(&self, value: &ParamValue) -> std::result::Result<(), String> {
         if value.kind() != self.kind {
-            return Err(format!("`{}` = `{value}` refused: it is a {}, `{}` takes a {}", self.name, value.kind().as_str(), self.name, self.kind.as_str()));
+            return Err(format!(
+                "`{}` = `{value}` refused: it is a {}, `{}` takes a {}",
+                self.name,
+                value.kind().as_str(),
+                self.name,
+                self.kind.as_str()
+            ));
         }
         if let (Some(x), Some(lo), Some(hi)) = (value.as_f64(), self.min.as_f64(), self.max.as_f64()) {
             if !x.is_finite() || x < lo || x > hi {
@@ -300,11 +314,22 @@ impl ControllerParams {
             .map(|n| EnumChoice { name: n.to_string(), description: ExperimentConfig::preset(n).map(|c| c.title).unwrap_or_default() })
             .collect();
         push(
-            ParamSpec::text("exercise", "The lab exercise whose preset the settings start from (or a preset YAML file)", defaults.exercise.clone(), exercises),
+            ParamSpec::text(
+                "exercise",
+                "The lab exercise whose preset the settings start from (or a preset YAML file)",
+                defaults.exercise.clone(),
+                exercises,
+            ),
             Target::Text("exercise"),
         );
-        let laws = ControllerKind::ALL.iter().map(|k| EnumChoice { name: k.name().to_string(), description: law_description(*k).to_string() }).collect();
-        push(ParamSpec::text("controller", "The control law", defaults.controller.kind.name().to_string(), laws), Target::Text("controller"));
+        let laws = ControllerKind::ALL
+            .iter()
+            .map(|k| EnumChoice { name: k.name().to_string(), description: law_description(*k).to_string() })
+            .collect();
+        push(
+            ParamSpec::text("controller", "The control law", defaults.controller.kind.name().to_string(), laws),
+            Target::Text("controller"),
+        );
         for (setting, what, unit, max) in AXIS_GAINS {
             let d = axis_gain(defaults, setting);
             for (i, axis) in AXES.iter().enumerate() {
@@ -320,27 +345,53 @@ impl ControllerParams {
             }
         }
         let c = &defaults.controller;
-        push(ParamSpec::double("rho".into(), "Regularisation ρ of the task inverses (id_6d; damped: ρ², svd: threshold ρ·σ_max)".into(), 0.0, 1.0, c.rho), Target::Number("rho"));
+        push(
+            ParamSpec::double(
+                "rho".into(),
+                "Regularisation ρ of the task inverses (id_6d; damped: ρ², svd: threshold ρ·σ_max)".into(),
+                0.0,
+                1.0,
+                c.rho,
+            ),
+            Target::Number("rho"),
+        );
         let pinv = vec![
             EnumChoice { name: "damped".into(), description: "Damped least squares with ρ".into() },
             EnumChoice { name: "svd".into(), description: "Singular values below ρ·σ_max dropped".into() },
         ];
-        push(ParamSpec::text("pseudo_inverse", "How id_6d regularises its inverses", pseudo_inverse_name(c.pseudo_inverse).into(), pinv), Target::Text("pseudo_inverse"));
+        push(
+            ParamSpec::text("pseudo_inverse", "How id_6d regularises its inverses", pseudo_inverse_name(c.pseudo_inverse).into(), pinv),
+            Target::Text("pseudo_inverse"),
+        );
         let ns = vec![
             EnumChoice { name: "lab".into(), description: "The lab's N = I - J^T J^T#".into() },
             EnumChoice { name: "dynamically_consistent".into(), description: "N = I - J^T Λ J M^-1".into() },
         ];
-        push(ParamSpec::text("null_space", "The null-space projector of the postural task", null_space_name(c.null_space).into(), ns), Target::Text("null_space"));
+        push(
+            ParamSpec::text("null_space", "The null-space projector of the postural task", null_space_name(c.null_space).into(), ns),
+            Target::Text("null_space"),
+        );
         let limits = vec![
             EnumChoice { name: "urdf".into(), description: "Saturate at the URDF's <limit effort>".into() },
             EnumChoice { name: "none".into(), description: "No saturation (the lab's runs)".into() },
         ];
         push(
-            ParamSpec::text("torque_limits", "Torque saturation of the commands: urdf, none, or one limit per joint (N·m, comma separated)", defaults.limits.torque_limits.to_string(), limits),
+            ParamSpec::text(
+                "torque_limits",
+                "Torque saturation of the commands: urdf, none, or one limit per joint (N·m, comma separated)",
+                defaults.limits.torque_limits.to_string(),
+                limits,
+            ),
             Target::Text("torque_limits"),
         );
         push(
-            ParamSpec::double("torque_rate_limit".into(), "Largest torque change (N·m/s); 0: off".into(), 0.0, 1e6, defaults.limits.torque_rate_limit.unwrap_or(0.0)),
+            ParamSpec::double(
+                "torque_rate_limit".into(),
+                "Largest torque change (N·m/s); 0: off".into(),
+                0.0,
+                1e6,
+                defaults.limits.torque_rate_limit.unwrap_or(0.0),
+            ),
             Target::RateLimit,
         );
         Self { specs, targets, nv }
@@ -691,7 +742,8 @@ impl ParamSync {
     /// changes. A parameter that is gone is a change to "" (back to the
     /// preset's value).
     pub fn changed(&mut self, params: &BTreeMap<String, ParamRead>) -> Vec<(String, ParamRead)> {
-        let names: Vec<String> = params.keys().chain(self.seen.keys()).cloned().collect::<std::collections::BTreeSet<_>>().into_iter().collect();
+        let names: Vec<String> =
+            params.keys().chain(self.seen.keys()).cloned().collect::<std::collections::BTreeSet<_>>().into_iter().collect();
         let mut out = Vec::new();
         for name in names {
             let now = params.get(&name);
@@ -856,7 +908,13 @@ impl ExternalForce {
             default: ParamValue::Bool(defaults.on),
             choices: Vec::new(),
         }];
-        specs.push(ParamSpec::double(FORCE_PARAMS[1].into(), format!("Its magnitude (N), at most ~max_wrench = {max_wrench}"), 0.0, max_wrench, defaults.magnitude));
+        specs.push(ParamSpec::double(
+            FORCE_PARAMS[1].into(),
+            format!("Its magnitude (N), at most ~max_wrench = {max_wrench}"),
+            0.0,
+            max_wrench,
+            defaults.magnitude,
+        ));
         for (i, axis) in AXES.iter().enumerate() {
             let desc = format!("Its direction, world {axis} (any length: normalised)");
             specs.push(ParamSpec::double(FORCE_PARAMS[2 + i].into(), desc, -1.0, 1.0, defaults.direction[i]));
@@ -866,7 +924,10 @@ impl ExternalForce {
 
     /// The values by parameter.
     pub fn values(&self) -> Vec<(String, ParamValue)> {
-        let mut out = vec![(FORCE_PARAMS[0].to_string(), ParamValue::Bool(self.on)), (FORCE_PARAMS[1].to_string(), ParamValue::Double(self.magnitude))];
+        let mut out = vec![
+            (FORCE_PARAMS[0].to_string(), ParamValue::Bool(self.on)),
+            (FORCE_PARAMS[1].to_string(), ParamValue::Double(self.magnitude)),
+        ];
         for i in 0..3 {
             out.push((FORCE_PARAMS[2 + i].to_string(), ParamValue::Double(self.direction[i])));
         }
@@ -929,7 +990,21 @@ mod tests {
         let preset = ExperimentConfig::preset("3.1").unwrap();
         let t = ControllerParams::new(model.joint_names(), &preset);
         let names: Vec<&str> = t.specs().iter().map(|s| s.name.as_str()).collect();
-        for n in ["exercise", "controller", "kx_x", "kx_y", "kx_z", "dx_z", "ko_x", "do_z", "rho", "pseudo_inverse", "null_space", "torque_limits", "torque_rate_limit"] {
+        for n in [
+            "exercise",
+            "controller",
+            "kx_x",
+            "kx_y",
+            "kx_z",
+            "dx_z",
+            "ko_x",
+            "do_z",
+            "rho",
+            "pseudo_inverse",
+            "null_space",
+            "torque_limits",
+            "torque_rate_limit",
+        ] {
             assert!(names.contains(&n), "{n} missing from {names:?}");
         }
         for j in model.joint_names() {
@@ -950,7 +1025,10 @@ mod tests {
         let mut c = preset.clone();
         c.controller.gains.kx = [1.0, 2.0, 3.0];
         let v: BTreeMap<String, ParamValue> = t.values(&c).into_iter().collect();
-        assert_eq!((v["kx_x"].clone(), v["kx_y"].clone(), v["kx_z"].clone()), (ParamValue::Double(1.0), ParamValue::Double(2.0), ParamValue::Double(3.0)));
+        assert_eq!(
+            (v["kx_x"].clone(), v["kx_y"].clone(), v["kx_z"].clone()),
+            (ParamValue::Double(1.0), ParamValue::Double(2.0), ParamValue::Double(3.0))
+        );
         assert_eq!(v.len(), names.len());
     }
 
@@ -1037,7 +1115,8 @@ mod tests {
         .unwrap();
         let defaults = [("torque_limits".to_string(), "urdf".to_string())].into();
         let mut sync = ParamSync::new("2.1", &model, defaults).unwrap();
-        let params: BTreeMap<String, ParamRead> = [("exercise", yaml.to_str().unwrap()), ("dx", "30")].iter().map(|(k, v)| (k.to_string(), Ok(v.to_string()))).collect();
+        let params: BTreeMap<String, ParamRead> =
+            [("exercise", yaml.to_str().unwrap()), ("dx", "30")].iter().map(|(k, v)| (k.to_string(), Ok(v.to_string()))).collect();
         let applied = sync.start(&params);
         std::fs::remove_dir_all(&dir).ok();
         assert!(applied.refused.is_empty(), "{:?}", applied.refused);
@@ -1046,7 +1125,10 @@ mod tests {
         // together, and are taken together.
         let mut sync = ParamSync::new("2.1", &model, BTreeMap::new()).unwrap();
         let params: BTreeMap<String, ParamRead> =
-            [("exercise", "2.1"), ("q0", "0,0.3,0,0.3,0,0.3,0"), ("frame", "l7"), ("kq", "1,2,3,4,5,6,7")].iter().map(|(k, v)| (k.to_string(), Ok(v.to_string()))).collect();
+            [("exercise", "2.1"), ("q0", "0,0.3,0,0.3,0,0.3,0"), ("frame", "l7"), ("kq", "1,2,3,4,5,6,7")]
+                .iter()
+                .map(|(k, v)| (k.to_string(), Ok(v.to_string())))
+                .collect();
         let both = sync.start(&params);
         assert!(both.refused.is_empty(), "{:?}", both.refused);
         assert_eq!((both.config.q0.len(), both.config.frame.as_str(), both.config.controller.gains.kq.len()), (7, "l7", 7));
@@ -1056,10 +1138,15 @@ mod tests {
         assert_eq!(a.refused.len(), 1, "{:?}", a.refused);
         assert!(a.refused[0].contains("`dx`"), "{:?}", a.refused);
         assert_eq!(a.config.controller.gains.kx, [321.0; 3]);
-        assert_eq!(applied.config.limits, ExperimentConfig::preset("2.1").map(|mut c| {
-            c.set("torque_limits=urdf").unwrap();
-            c.limits
-        }).unwrap());
+        assert_eq!(
+            applied.config.limits,
+            ExperimentConfig::preset("2.1")
+                .map(|mut c| {
+                    c.set("torque_limits=urdf").unwrap();
+                    c.limits
+                })
+                .unwrap()
+        );
     }
 
     #[test]
@@ -1076,7 +1163,10 @@ mod tests {
         // The node writes the values in force, and reads them back.
         let w = sync.to_write(&a.config, &server);
         let names: Vec<&str> = w.iter().map(|(n, _)| n.as_str()).collect();
-        assert!(names.contains(&"kx") && names.contains(&"controller") && names.contains(&"kq") && !names.contains(&"exercise"), "{names:?}");
+        assert!(
+            names.contains(&"kx") && names.contains(&"controller") && names.contains(&"kq") && !names.contains(&"exercise"),
+            "{names:?}"
+        );
         for (n, v) in &w {
             server.insert(n.clone(), Ok(param_text(v).unwrap()));
         }
@@ -1161,7 +1251,14 @@ mod tests {
         }
         sync.changed(&server);
         let before = sync.config().clone();
-        for (name, bad) in [("kx", Ok("nan")), ("kx", Err("not a finite number")), ("kq", Ok("1,2")), ("controller", Ok("bogus")), ("frame", Ok("no_such_link")), ("exercise", Ok("9.9"))] {
+        for (name, bad) in [
+            ("kx", Ok("nan")),
+            ("kx", Err("not a finite number")),
+            ("kq", Ok("1,2")),
+            ("controller", Ok("bogus")),
+            ("frame", Ok("no_such_link")),
+            ("exercise", Ok("9.9")),
+        ] {
             let mut s = server.clone();
             s.insert(name.to_string(), bad.map(String::from).map_err(String::from));
             let mut sy = sync.clone();
@@ -1191,7 +1288,10 @@ mod tests {
         assert_eq!(f, ExternalForce { on: true, magnitude: 200.0, direction: [0.0, 0.0, 1.0] });
         let specs = ExternalForce::specs(&f, 500.0);
         let d = ParamValue::Double;
-        let (g, r) = f.with_changes(&specs, &[("force_direction_x".into(), d(1.0)), ("force_direction_z".into(), d(0.0)), ("force_magnitude".into(), d(50.0))]);
+        let (g, r) = f.with_changes(
+            &specs,
+            &[("force_direction_x".into(), d(1.0)), ("force_direction_z".into(), d(0.0)), ("force_magnitude".into(), d(50.0))],
+        );
         assert!(r.is_empty(), "{r:?}");
         assert_eq!(g.force(), [50.0, 0.0, 0.0]);
         let (h, r) = g.with_changes(&specs, &[("force_on".into(), ParamValue::Bool(false))]);
@@ -1200,7 +1300,12 @@ mod tests {
         assert_eq!(h.magnitude, 50.0, "off keeps the magnitude for the next on");
         let (k, r) = g.with_changes(
             &specs,
-            &[("force_magnitude".into(), d(501.0)), ("force_direction_x".into(), d(0.0)), ("force_on".into(), d(1.0)), ("force_x".into(), d(1.0))],
+            &[
+                ("force_magnitude".into(), d(501.0)),
+                ("force_direction_x".into(), d(0.0)),
+                ("force_on".into(), d(1.0)),
+                ("force_x".into(), d(1.0)),
+            ],
         );
         assert_eq!(k, g, "nothing changed");
         assert_eq!(r.len(), 4, "{r:?}");

@@ -128,7 +128,12 @@ pub fn handle_spec() -> HandleSpec {
         controls.push(HandleControl { name: mv, orientation, interaction: Interaction::MoveAxis, sphere: None });
         controls.push(HandleControl { name: rot, orientation, interaction: Interaction::RotateAxis, sphere: None });
     }
-    controls.push(HandleControl { name: "move_3d", orientation: [0.0, 0.0, 0.0, 1.0], interaction: Interaction::Move3d, sphere: Some((0.04, [0.8, 0.8, 0.8, 0.8])) });
+    controls.push(HandleControl {
+        name: "move_3d",
+        orientation: [0.0, 0.0, 0.0, 1.0],
+        interaction: Interaction::Move3d,
+        sphere: Some((0.04, [0.8, 0.8, 0.8, 0.8])),
+    });
     HandleSpec { name: HANDLE_NAME, description: "target (drag, release to move)", frame: MARKER_FRAME, scale: 0.2, controls }
 }
 
@@ -229,14 +234,20 @@ impl std::fmt::Display for HandleRefusal {
 /// other is normalised.
 pub fn feedback_pose(fb: &HandleFeedback, R_now: &Matrix3<f64>) -> std::result::Result<HandlePose, HandleRefusal> {
     if fb.marker_name != HANDLE_NAME {
-        return Err(HandleRefusal::new("handle_unknown_marker", format!("feedback for marker `{}`: this server has only `{HANDLE_NAME}`", fb.marker_name)));
+        return Err(HandleRefusal::new(
+            "handle_unknown_marker",
+            format!("feedback for marker `{}`: this server has only `{HANDLE_NAME}`", fb.marker_name),
+        ));
     }
     let frame = fb.frame_id.trim_start_matches('/');
     if !(frame.is_empty() || frame == MARKER_FRAME) {
         return Err(HandleRefusal::new("handle_wrong_frame", format!("feedback pose in frame `{frame}`: give it in `{MARKER_FRAME}`")));
     }
     if fb.position.iter().chain(&fb.orientation).any(|x| !x.is_finite()) {
-        return Err(HandleRefusal::new("handle_non_finite", format!("feedback pose is not finite: position {:?}, orientation {:?}", fb.position, fb.orientation)));
+        return Err(HandleRefusal::new(
+            "handle_non_finite",
+            format!("feedback pose is not finite: position {:?}, orientation {:?}", fb.position, fb.orientation),
+        ));
     }
     let [x, y, z, w] = fb.orientation;
     let q = Quaternion::new(w, x, y, z);
@@ -304,9 +315,17 @@ impl TargetHandle {
     /// A feedback message at `now`: `Ok(Some(pose))` to move the reference
     /// to, `Ok(None)` when it asks for nothing (yet), `Err` when refused.
     /// `R_now` is the reference's orientation (kept for a zero quaternion).
-    pub fn on_feedback(&mut self, now: f64, fb: &HandleFeedback, R_now: &Matrix3<f64>) -> std::result::Result<Option<HandlePose>, HandleRefusal> {
+    pub fn on_feedback(
+        &mut self,
+        now: f64,
+        fb: &HandleFeedback,
+        R_now: &Matrix3<f64>,
+    ) -> std::result::Result<Option<HandlePose>, HandleRefusal> {
         if fb.marker_name != HANDLE_NAME {
-            return Err(HandleRefusal::new("handle_unknown_marker", format!("feedback for marker `{}`: this server has only `{HANDLE_NAME}`", fb.marker_name)));
+            return Err(HandleRefusal::new(
+                "handle_unknown_marker",
+                format!("feedback for marker `{}`: this server has only `{HANDLE_NAME}`", fb.marker_name),
+            ));
         }
         if let Some((client, at)) = &self.last_client {
             if client != fb.client_id && now - at < OTHER_CLIENT_WINDOW {
@@ -410,7 +429,14 @@ mod tests {
     }
 
     fn fb(event_type: u8, position: [f64; 3]) -> HandleFeedback<'static> {
-        HandleFeedback { client_id: "/rviz/InteractiveMarkers", marker_name: HANDLE_NAME, frame_id: "world", event_type, position, orientation: [0.0, 0.0, 0.0, 1.0] }
+        HandleFeedback {
+            client_id: "/rviz/InteractiveMarkers",
+            marker_name: HANDLE_NAME,
+            frame_id: "world",
+            event_type,
+            position,
+            orientation: [0.0, 0.0, 0.0, 1.0],
+        }
     }
 
     fn rot(q: [f64; 4]) -> Matrix3<f64> {
@@ -504,7 +530,11 @@ mod tests {
         assert!(h.dragging());
         for k in 1..=10 {
             let x = 0.01 * k as f64;
-            assert_eq!(h.on_feedback(1.0 + 0.03 * k as f64, &fb(event::POSE_UPDATE, [x, 0.0, 0.0]), &I), Ok(None), "no target while dragging");
+            assert_eq!(
+                h.on_feedback(1.0 + 0.03 * k as f64, &fb(event::POSE_UPDATE, [x, 0.0, 0.0]), &I),
+                Ok(None),
+                "no target while dragging"
+            );
         }
         // The reference moved (an exercise): no pose update while dragging.
         assert!(!h.pose_due(1.5));

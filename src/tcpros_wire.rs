@@ -495,9 +495,14 @@ mod tests {
         let position = name0 + 4 + 1;
         let velocity = position + 4 + 8;
         let effort = velocity + 4 + 8;
-        for (at, what) in
-            [(frame_id, "header.frame_id"), (name, "name[i]"), (name0, "name[i]"), (position, "position"), (velocity, "velocity"), (effort, "effort")]
-        {
+        for (at, what) in [
+            (frame_id, "header.frame_id"),
+            (name, "name[i]"),
+            (name0, "name[i]"),
+            (position, "position"),
+            (velocity, "velocity"),
+            (effort, "effort"),
+        ] {
             let mut bad = msg.clone();
             bad[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
             match check_joint_state(&bad) {

@@ -69,7 +69,11 @@ fn a_joint_damping_just_above_the_step_bound_diverges_in_the_simulator_and_just_
     let mut arms = vec![(load_model(None).unwrap(), vec![0.0, -1.0, 1.0, 0.5, 0.0, 0.5], "wrist_3_joint".to_string())];
     if let Some(urdf) = robot_data::panda_urdf("the step bound on the Panda") {
         let fingers: Vec<String> = PANDA_FINGERS.iter().map(|s| s.to_string()).collect();
-        arms.push((load_model_locked(urdf.to_str(), &fingers).unwrap(), vec![0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398], "panda_joint7".into()));
+        arms.push((
+            load_model_locked(urdf.to_str(), &fingers).unwrap(),
+            vec![0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398],
+            "panda_joint7".into(),
+        ));
     }
     for (model, q0, joint) in arms {
         let i = model.joint_names().iter().position(|n| *n == joint).unwrap();
@@ -181,7 +185,12 @@ fn the_panda_tracks_the_lab_3_6_with_the_postural_task_in_the_null_space() {
         }
         let (log, _) = run(&model, &c);
         let other = compute_default(&log).unwrap();
-        assert!(other.position_error.norm.rms > factor * m.position_error.norm.rms, "{set}: {} vs {}", other.position_error.norm.rms, m.position_error.norm.rms);
+        assert!(
+            other.position_error.norm.rms > factor * m.position_error.norm.rms,
+            "{set}: {} vs {}",
+            other.position_error.norm.rms,
+            m.position_error.norm.rms
+        );
     }
 }
 

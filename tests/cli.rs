@@ -42,7 +42,8 @@ fn steady_state_error(dir: &Path, exercise: &str) -> f64 {
     metrics(dir, exercise)["position_error"]["norm"]["steady_state"].as_f64().unwrap()
 }
 
-const PRESETS: [&str; 15] = ["1.3", "1.4", "1.5", "1.6", "1.7", "2.1", "2.2", "2.3", "3.1", "3.2", "3.2-random", "3.3", "3.4", "3.5", "3.6"];
+const PRESETS: [&str; 15] =
+    ["1.3", "1.4", "1.5", "1.6", "1.7", "2.1", "2.2", "2.3", "3.1", "3.2", "3.2-random", "3.3", "3.4", "3.5", "3.6"];
 
 // ---- the README's invocations, one test each ----
 
@@ -66,7 +67,10 @@ fn readme_run_some_exercises_into_a_folder() {
     }
     assert!(dir.join("index.md").is_file());
     // The lab's point: the PD of 1.4 sags by centimetres, inverse dynamics (2.1) tracks to a millimetre.
-    let (e14, e21) = (metrics(&dir, "1.4")["position_error"]["norm"]["rms"].as_f64().unwrap(), metrics(&dir, "2.1")["position_error"]["norm"]["rms"].as_f64().unwrap());
+    let (e14, e21) = (
+        metrics(&dir, "1.4")["position_error"]["norm"]["rms"].as_f64().unwrap(),
+        metrics(&dir, "2.1")["position_error"]["norm"]["rms"].as_f64().unwrap(),
+    );
     assert!(e14 > 0.02 && e21 < 0.002, "rms 1.4 = {e14}, 2.1 = {e21}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -159,7 +163,11 @@ fn readme_run_strict_makes_the_gain_check_an_error() {
     let err = stderr(&out);
     assert!(err.lines().next().unwrap().starts_with("warning: exercise 2.1: gain `dq` = 40 on joint `wrist_3_joint`"), "{err}");
     assert!(dir.join("warn/2.1/log.csv").is_file());
-    let out = bin().args(["run", "2.1", "--strict", "--set", "dq=40", "--set", "duration=0.1", "--out"]).arg(dir.join("strict")).output().unwrap();
+    let out = bin()
+        .args(["run", "2.1", "--strict", "--set", "dq=40", "--set", "duration=0.1", "--out"])
+        .arg(dir.join("strict"))
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(stderr(&out).contains("--strict: exercise 2.1: gain `dq` = 40 on joint `wrist_3_joint`"), "{}", stderr(&out));
     assert!(!dir.join("strict").exists(), "nothing ran");
@@ -173,7 +181,8 @@ fn readme_dynamics_at_the_lab_q0_prints_eq23_rank_5_and_all_fields() {
     // task_space_control dynamics --q 0,-1,1,0.5,0,0.5 [--v V] [--a A] [--tau T] [--frame ee_link] [--urdf FILE]
     let out = ok(&["dynamics", "--q", "0,-1,1,0.5,0,0.5", "--a", "1,0,0,0,0,0", "--tau", "0,0,0,0,0,0"], None);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in ["position", "rotation", "jacobian", "jdot_qdot", "mass_matrix", "nle", "gravity", "singular_values", "rank", "rnea", "aba"] {
+    for key in ["position", "rotation", "jacobian", "jdot_qdot", "mass_matrix", "nle", "gravity", "singular_values", "rank", "rnea", "aba"]
+    {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["rank"], 5);
@@ -188,7 +197,19 @@ fn readme_dynamics_at_the_lab_q0_prints_eq23_rank_5_and_all_fields() {
     assert!(v.get("rnea").is_none() && v.get("aba").is_none());
     // All the options, the URDF given as a file: the same numbers as the built-in model.
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/ur5.urdf");
-    let all = ["dynamics", "--q", "0,-1,1,0.5,0,0.5", "--v", "0.1,0,0,0,0,0.2", "--a", "1,0,0,0,0,0", "--tau", "0,1,0,0,0,0", "--frame", "wrist_3_link"];
+    let all = [
+        "dynamics",
+        "--q",
+        "0,-1,1,0.5,0,0.5",
+        "--v",
+        "0.1,0,0,0,0,0.2",
+        "--a",
+        "1,0,0,0,0,0",
+        "--tau",
+        "0,1,0,0,0,0",
+        "--frame",
+        "wrist_3_link",
+    ];
     let built_in = stdout(&ok(&all, None));
     let mut with_file = all.to_vec();
     with_file.extend(["--urdf", urdf]);
@@ -300,9 +321,31 @@ fn progress_on_a_terminal_is_drawn_as_a_bar() {
 fn help_of_every_command_shows_its_usage_and_options() {
     for (args, needles) in [
         (vec!["--help"], vec!["Usage: task_space_control <COMMAND>", "list", "run", "dynamics", "completions", "--version"]),
-        (vec!["run", "--help"], vec!["Usage: task_space_control run [OPTIONS] <EXERCISE>...", "--out <DIR>", "--set <NAME=VALUE>", "--urdf <FILE>", "--strict", "--quiet", "[default: out]", "pseudo_inverse"]),
+        (
+            vec!["run", "--help"],
+            vec![
+                "Usage: task_space_control run [OPTIONS] <EXERCISE>...",
+                "--out <DIR>",
+                "--set <NAME=VALUE>",
+                "--urdf <FILE>",
+                "--strict",
+                "--quiet",
+                "[default: out]",
+                "pseudo_inverse",
+            ],
+        ),
         (vec!["help", "run"], vec!["Usage: task_space_control run [OPTIONS] <EXERCISE>..."]),
-        (vec!["dynamics", "-h"], vec!["Usage: task_space_control dynamics [OPTIONS] --q <Q>", "--v <V>", "--a <A>", "--tau <T>", "--frame <NAME>", "--urdf <FILE>"]),
+        (
+            vec!["dynamics", "-h"],
+            vec![
+                "Usage: task_space_control dynamics [OPTIONS] --q <Q>",
+                "--v <V>",
+                "--a <A>",
+                "--tau <T>",
+                "--frame <NAME>",
+                "--urdf <FILE>",
+            ],
+        ),
         (vec!["list", "--help"], vec!["Usage: task_space_control list"]),
         (vec!["completions", "--help"], vec!["Usage: task_space_control completions <SHELL>", "bash", "zsh", "fish"]),
     ] {

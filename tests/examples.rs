@@ -26,9 +26,7 @@ fn final_errors(args: &[&str]) -> Vec<f64> {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{args:?}: {text}{}", String::from_utf8_lossy(&out.stderr));
     assert!(text.contains(": 5000 steps"), "{text}");
-    text.lines()
-        .filter_map(|l| l.split_once("final ").map(|(_, r)| r.trim_end_matches(" mm").parse::<f64>().unwrap().abs()))
-        .collect()
+    text.lines().filter_map(|l| l.split_once("final ").map(|(_, r)| r.trim_end_matches(" mm").parse::<f64>().unwrap().abs())).collect()
 }
 
 #[test]

@@ -15,7 +15,9 @@ use task_space_control::cli::load_model;
 use task_space_control::control::{ControllerKind, LimitsConfig, TorqueLimiter, TorqueLimits};
 use task_space_control::experiment::{Experiment, ExperimentConfig, PRESETS};
 use task_space_control::sim::{SimSetup, SimState, Simulator, StepOutcome};
-use task_space_control::tcpros_wire::{check_joint_state, check_pose_stamped, check_wrench_stamped, decode_header, encode_header, FrameBuffer, MAX_FRAME};
+use task_space_control::tcpros_wire::{
+    check_joint_state, check_pose_stamped, check_wrench_stamped, decode_header, encode_header, FrameBuffer, MAX_FRAME,
+};
 use task_space_control::{Error, Model};
 
 /// `cases` per property unless `PROPTEST_CASES` says otherwise.
@@ -119,21 +121,33 @@ impl JointStateMsg {
 
 fn joint_state() -> impl Strategy<Value = JointStateMsg> {
     let floats = || prop::collection::vec(any::<f64>(), 0..10);
-    (any::<u32>(), any::<u32>(), any::<u32>(), ".{0,12}", prop::collection::vec(".{0,12}", 0..10), floats(), floats(), floats())
-        .prop_map(|(seq, secs, nsecs, frame_id, name, position, velocity, effort)| JointStateMsg { seq, secs, nsecs, frame_id, name, position, velocity, effort })
+    (any::<u32>(), any::<u32>(), any::<u32>(), ".{0,12}", prop::collection::vec(".{0,12}", 0..10), floats(), floats(), floats()).prop_map(
+        |(seq, secs, nsecs, frame_id, name, position, velocity, effort)| JointStateMsg {
+            seq,
+            secs,
+            nsecs,
+            frame_id,
+            name,
+            position,
+            velocity,
+            effort,
+        },
+    )
 }
 
 /// A stamped message with `n` float64 after the header (WrenchStamped: 6,
 /// PoseStamped: 7).
 fn stamped(n: usize) -> impl Strategy<Value = Vec<u8>> {
-    (any::<u32>(), any::<u32>(), any::<u32>(), ".{0,16}", prop::collection::vec(any::<f64>(), n..=n)).prop_map(|(seq, secs, nsecs, frame_id, v)| {
-        let mut out = Vec::new();
-        ros_header(&mut out, seq, secs, nsecs, &frame_id);
-        for x in v {
-            out.extend_from_slice(&x.to_le_bytes());
-        }
-        out
-    })
+    (any::<u32>(), any::<u32>(), any::<u32>(), ".{0,16}", prop::collection::vec(any::<f64>(), n..=n)).prop_map(
+        |(seq, secs, nsecs, frame_id, v)| {
+            let mut out = Vec::new();
+            ros_header(&mut out, seq, secs, nsecs, &frame_id);
+            for x in v {
+                out.extend_from_slice(&x.to_le_bytes());
+            }
+            out
+        },
+    )
 }
 
 proptest! {
@@ -229,9 +243,65 @@ enum Edit {
 fn token() -> impl Strategy<Value = String> {
     prop_oneof![
         prop::sample::select(vec![
-            "nan", "NaN", "-1", "0", "1e400", "-1e400", "inf", "-.inf", ".nan", "1e308", "-0", "\"", "'", "<", ">", "/>", "</", "<joint", "</link>", "=", "[", "]", "{", "}",
-            ":", ": ", "- ", "\n", "\n  ", "  ", ",", "~", "null", "true", "&amp;", "&#0;", "<!--", "*a", "&a", "!!binary", "?", "#", "%", "@", "\t", "\u{0}",
-            "\u{feff}", "é", "ee_link", "revolute", "prismatic", "floating", "planar", "continuous", "fixed", "id_6d", "sine", "urdf", "none",
+            "nan",
+            "NaN",
+            "-1",
+            "0",
+            "1e400",
+            "-1e400",
+            "inf",
+            "-.inf",
+            ".nan",
+            "1e308",
+            "-0",
+            "\"",
+            "'",
+            "<",
+            ">",
+            "/>",
+            "</",
+            "<joint",
+            "</link>",
+            "=",
+            "[",
+            "]",
+            "{",
+            "}",
+            ":",
+            ": ",
+            "- ",
+            "\n",
+            "\n  ",
+            "  ",
+            ",",
+            "~",
+            "null",
+            "true",
+            "&amp;",
+            "&#0;",
+            "<!--",
+            "*a",
+            "&a",
+            "!!binary",
+            "?",
+            "#",
+            "%",
+            "@",
+            "\t",
+            "\u{0}",
+            "\u{feff}",
+            "é",
+            "ee_link",
+            "revolute",
+            "prismatic",
+            "floating",
+            "planar",
+            "continuous",
+            "fixed",
+            "id_6d",
+            "sine",
+            "urdf",
+            "none",
         ])
         .prop_map(str::to_string),
         ".{0,8}",
@@ -300,7 +370,16 @@ fn gen_joint() -> impl Strategy<Value = GenJoint> {
         v3(0.2),
         (-3.0f64..0.0, 0.0f64..3.0, 0.1f64..10.0, 1.0f64..300.0),
     )
-        .prop_map(|(kind, axis, xyz, rpy, mass, inertia, com, (lo, hi, vel, eff))| GenJoint { kind, axis, xyz, rpy, mass, inertia, com, limits: [lo, hi, vel, eff] })
+        .prop_map(|(kind, axis, xyz, rpy, mass, inertia, com, (lo, hi, vel, eff))| GenJoint {
+            kind,
+            axis,
+            xyz,
+            rpy,
+            mass,
+            inertia,
+            com,
+            limits: [lo, hi, vel, eff],
+        })
 }
 
 /// A serial-chain URDF from the joints (each child link carries an inertia
@@ -340,7 +419,8 @@ fn exercise_model(model: &Model) {
     let _ = forward_kinematics(model, &mut data, &q);
     let _ = crba(model, &mut data, &q);
     let _ = aba(model, &mut data, &q, &z, &z);
-    if let Ok(mut l) = TorqueLimiter::new(model, &LimitsConfig { torque_limits: TorqueLimits::Urdf, torque_rate_limit: Some(1000.0) }, 1e-3) {
+    if let Ok(mut l) = TorqueLimiter::new(model, &LimitsConfig { torque_limits: TorqueLimits::Urdf, torque_rate_limit: Some(1000.0) }, 1e-3)
+    {
         let mut tau = vec![1e6; model.nv];
         l.apply(&mut tau).unwrap();
         assert!(tau.iter().zip(model.limits.effort.iter()).all(|(t, e)| !(e.is_finite() && *e > 0.0) || t.abs() <= *e));
@@ -410,8 +490,26 @@ fn exercise_config(model: &Model, cfg: ExperimentConfig) {
 
 /// The setting names of [`ExperimentConfig::set_value`].
 const SETTINGS: &[&str] = &[
-    "q0", "kx", "dx", "ko", "do", "kq", "dq", "kp", "kd", "rho", "duration", "dt", "ext_force", "ext_force_start", "torque_limits", "torque_rate_limit", "controller",
-    "pseudo_inverse", "null_space", "frame",
+    "q0",
+    "kx",
+    "dx",
+    "ko",
+    "do",
+    "kq",
+    "dq",
+    "kp",
+    "kd",
+    "rho",
+    "duration",
+    "dt",
+    "ext_force",
+    "ext_force_start",
+    "torque_limits",
+    "torque_rate_limit",
+    "controller",
+    "pseudo_inverse",
+    "null_space",
+    "frame",
 ];
 
 fn value_text() -> impl Strategy<Value = String> {

@@ -260,7 +260,12 @@ fn presets_use_the_lab_numbers() {
             "2.3" => {}
             _ => assert_eq!(
                 c.position,
-                PositionReferenceConfig::Sine(SineConfig { amplitude: [0.1, 0.0, 0.0], frequency: [1.5, 0.0, 0.0], phase: [0.0; 3], stop_time: 4.0 }),
+                PositionReferenceConfig::Sine(SineConfig {
+                    amplitude: [0.1, 0.0, 0.0],
+                    frequency: [1.5, 0.0, 0.0],
+                    phase: [0.0; 3],
+                    stop_time: 4.0
+                }),
                 "{name}: sine"
             ),
         }
@@ -281,7 +286,10 @@ fn presets_use_the_lab_numbers() {
             "3.3" | "3.4" | "3.6" => match &c.orientation {
                 OrientationReferenceConfig::RollSine(s) => {
                     assert!(s.rpy0.is_none(), "{name}: about rpy0 = rot2eul(R0)");
-                    assert!((s.amplitude[0] - 2.2 * PI).abs() < 1e-12 && s.amplitude[1] == 0.0 && s.amplitude[2] == 0.0, "{name}: 2.2π sin(t) roll");
+                    assert!(
+                        (s.amplitude[0] - 2.2 * PI).abs() < 1e-12 && s.amplitude[1] == 0.0 && s.amplitude[2] == 0.0,
+                        "{name}: 2.2π sin(t) roll"
+                    );
                     assert_eq!(s.angular_frequency, [1.0, 0.0, 0.0], "{name}: sin(t)");
                 }
                 o => panic!("{name}: orientation {o:?}"),
@@ -471,7 +479,13 @@ fn lab_2_1_lower_gains_track_well_except_at_the_end_of_the_sine() {
     let during = r.max_err(1.0, 4.0);
     let after = r.max_err(4.0, 4.5);
     let (n_during, n_after) = (r.max_norm_err(1.0, 4.0), r.max_norm_err(4.0, 4.5));
-    println!("max |ex| [1, 4) {:.3} mm, [4, 4.5) {:.3} mm; max |e| {:.3} / {:.3} mm", during[0] / MM, after[0] / MM, n_during / MM, n_after / MM);
+    println!(
+        "max |ex| [1, 4) {:.3} mm, [4, 4.5) {:.3} mm; max |e| {:.3} / {:.3} mm",
+        during[0] / MM,
+        after[0] / MM,
+        n_during / MM,
+        n_after / MM
+    );
     // measured 1.22 mm during the sine
     assert!(during[0] < 3.0 * MM, "x error during the sine {:.3} mm", during[0] / MM);
     // measured 23.9 mm after the discontinuity
@@ -811,7 +825,12 @@ fn claim_3_6(sets: &[&str], pd_sets: &[&str]) -> Claim {
     let (e, e_end) = (r.max_norm_err(0.5, 4.0), r.max_norm_err(4.0, 5.0));
     let eo = r.max_eo(0.5, 5.0);
     let (e_pd, eo_pd) = (pd.max_norm_err(0.5, 4.0), pd.max_eo(0.5, 5.0));
-    println!("3.6: max |e| [0.5, 4) {:.3} mm, [4, 5) {:.3} mm, max |eo| {eo:.3e}; 3.3: {:.3} mm, {eo_pd:.3e}", e / MM, e_end / MM, e_pd / MM);
+    println!(
+        "3.6: max |e| [0.5, 4) {:.3} mm, [4, 5) {:.3} mm, max |eo| {eo:.3e}; 3.3: {:.3} mm, {eo_pd:.3e}",
+        e / MM,
+        e_end / MM,
+        e_pd / MM
+    );
     // measured 1.33 mm (3.3: 108 mm)
     ensure!(e < 3.0 * MM && e < 0.05 * e_pd, "position tracking not almost perfect: max |e| {:.3} mm (3.3: {:.3} mm)", e / MM, e_pd / MM);
     // measured 3.8 mm (the sine's end, as in 2.1)

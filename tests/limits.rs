@@ -86,7 +86,11 @@ fn bare_run(name: &str) -> Vec<Vec<f64>> {
     let mut rows = Vec::new();
     for _ in 0..cfg.steps() {
         task.update(&model, state.q.as_slice(), state.v.as_slice()).unwrap();
-        let r = task_space_control::control::TaskReference { t: state.t, position: position.sample(state.t), orientation: orientation.sample(state.t) };
+        let r = task_space_control::control::TaskReference {
+            t: state.t,
+            position: position.sample(state.t),
+            orientation: orientation.sample(state.t),
+        };
         law.compute(&model, &task, &r, &mut tau).unwrap();
         rows.push(state.q.iter().chain(state.v.iter()).chain(tau.iter()).copied().collect());
         sim.step(&model, &mut state, &tau).unwrap();
@@ -101,7 +105,8 @@ fn with_limits_off_a_run_is_bit_for_bit_the_bare_law() {
         for sets in [&[][..], &["torque_limits=none"][..], &["torque_limits=false", "torque_rate_limit=none"][..]] {
             let (_, log, _) = run(name, sets);
             assert_eq!(log.len(), bare.len());
-            let cols: Vec<&[f64]> = ["q", "qd", "tau"].iter().flat_map(|p| (1..=6).map(move |i| format!("{p}{i}"))).map(|c| col(&log, &c)).collect();
+            let cols: Vec<&[f64]> =
+                ["q", "qd", "tau"].iter().flat_map(|p| (1..=6).map(move |i| format!("{p}{i}"))).map(|c| col(&log, &c)).collect();
             for (k, row) in bare.iter().enumerate() {
                 for (c, v) in cols.iter().zip(row) {
                     assert_eq!(c[k].to_bits(), v.to_bits(), "{name} {sets:?} step {k}");

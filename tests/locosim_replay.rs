@@ -42,10 +42,7 @@ fn fixture(case: &str) -> Replay {
     assert_eq!(lines.next(), Some("t,x,y,z"), "{}: header", path.display());
     let mut r = Replay { t: Vec::new(), p: [Vec::new(), Vec::new(), Vec::new()] };
     for (k, line) in lines.enumerate() {
-        let v: Vec<f64> = line
-            .split(',')
-            .map(|s| s.parse().unwrap_or_else(|_| panic!("{} row {k}: `{s}`", path.display())))
-            .collect();
+        let v: Vec<f64> = line.split(',').map(|s| s.parse().unwrap_or_else(|_| panic!("{} row {k}: `{s}`", path.display()))).collect();
         assert_eq!(v.len(), 4, "{} row {k}", path.display());
         r.t.push(v[0]);
         for a in 0..3 {

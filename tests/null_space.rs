@@ -5,8 +5,8 @@
 //! gravity is left uncompensated.
 
 use task_space_control::cli::load_model;
-use task_space_control::experiment::run_preset;
 use task_space_control::experiment::metrics::compute_default;
+use task_space_control::experiment::run_preset;
 
 fn rms_yz(name: &str, sets: &[&str]) -> (f64, f64, f64) {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();

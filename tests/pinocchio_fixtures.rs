@@ -30,7 +30,10 @@ fn check_robot(fixture_name: &str) {
             };
             let version = fx.example_robot_data_version.as_deref().expect("version recorded");
             let installed = std::fs::read_to_string(dir.join("package.xml")).unwrap();
-            assert!(installed.contains(&format!("<version>{version}</version>")), "fixture made from example-robot-data {version}, another is installed");
+            assert!(
+                installed.contains(&format!("<version>{version}</version>")),
+                "fixture made from example-robot-data {version}, another is installed"
+            );
             dir.join(rel)
         }
         None => repo_path(&fx.urdf),

@@ -9,9 +9,11 @@ mod common;
 mod robot_data;
 
 use common::{repo_path, Rng};
-use robot_data::robot_data;
 use nalgebra::Matrix6xX;
-use task_space_control::algorithms::{aba, compute_all_terms, frame_classical_acceleration, frame_jacobian, rnea, update_frame_placements, ReferenceFrame};
+use robot_data::robot_data;
+use task_space_control::algorithms::{
+    aba, compute_all_terms, frame_classical_acceleration, frame_jacobian, rnea, update_frame_placements, ReferenceFrame,
+};
 use task_space_control::{Data, Model};
 
 fn primitives() -> Model {
@@ -69,7 +71,10 @@ fn the_mesh_description_gives_the_same_kinematics_and_dynamics_at_random_states(
         frame_jacobian(&a, &da, ee, ReferenceFrame::LocalWorldAligned, &mut ja).unwrap();
         frame_jacobian(&b, &db, ee, ReferenceFrame::LocalWorldAligned, &mut jb).unwrap();
         assert_eq!(ja, jb);
-        let (ca, cb) = (frame_classical_acceleration(&a, &da, ee, ReferenceFrame::LocalWorldAligned), frame_classical_acceleration(&b, &db, ee, ReferenceFrame::LocalWorldAligned));
+        let (ca, cb) = (
+            frame_classical_acceleration(&a, &da, ee, ReferenceFrame::LocalWorldAligned),
+            frame_classical_acceleration(&b, &db, ee, ReferenceFrame::LocalWorldAligned),
+        );
         assert_eq!(ca.to_vector(), cb.to_vector());
         rnea(&a, &mut da, &q, &v, &acc).unwrap();
         rnea(&b, &mut db, &q, &v, &acc).unwrap();
@@ -99,7 +104,9 @@ fn the_visuals_are_ur_descriptions_meshes_placed_as_ur_description_places_them()
         for (mv, tv) in my_visuals.iter().zip(their_visuals) {
             assert_eq!(*mv.origin.xyz, *tv.origin.xyz, "link {}: visual xyz", link.name);
             assert_eq!(*mv.origin.rpy, *tv.origin.rpy, "link {}: visual rpy", link.name);
-            let (urdf_rs::Geometry::Mesh { filename: mf, scale: ms }, urdf_rs::Geometry::Mesh { filename: tf, scale: ts }) = (&mv.geometry, &tv.geometry) else {
+            let (urdf_rs::Geometry::Mesh { filename: mf, scale: ms }, urdf_rs::Geometry::Mesh { filename: tf, scale: ts }) =
+                (&mv.geometry, &tv.geometry)
+            else {
                 panic!("link {}: a mesh visual in both, got {:?} and {:?}", link.name, mv.geometry, tv.geometry);
             };
             assert_eq!(ms.as_ref().map(|s| s.0), ts.as_ref().map(|s| s.0), "link {}: mesh scale", link.name);
@@ -115,7 +122,11 @@ fn the_visuals_are_ur_descriptions_meshes_placed_as_ur_description_places_them()
     // No visual of ours on a link ur_description has none for.
     for link in &ours.links {
         if !link.visual.is_empty() {
-            assert!(theirs.links.iter().any(|l| l.name == link.name && !l.visual.is_empty()), "link {} has a visual ur_description lacks", link.name);
+            assert!(
+                theirs.links.iter().any(|l| l.name == link.name && !l.visual.is_empty()),
+                "link {} has a visual ur_description lacks",
+                link.name
+            );
         }
     }
 }
@@ -123,7 +134,9 @@ fn the_visuals_are_ur_descriptions_meshes_placed_as_ur_description_places_them()
 #[test]
 fn the_package_xml_of_robot_data_names_the_package_the_description_uses() {
     let Some(data) = robot_data() else {
-        eprintln!("SKIPPED package.xml of example-robot-data: not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+        eprintln!(
+            "SKIPPED package.xml of example-robot-data: not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)"
+        );
         return;
     };
     let xml = std::fs::read_to_string(data.join("package.xml")).unwrap();

@@ -57,7 +57,14 @@ impl Controller for CartesianImpedance {
         let ep: Vector3<f64> = r.position.p - s.p;
         let eo = orientation_error(&s.R, &r.orientation.R);
         let e = Vector6::new(ep.x, ep.y, ep.z, eo.x, eo.y, eo.z);
-        let ev = Vector6::new(r.position.v.x - s.pd.x, r.position.v.y - s.pd.y, r.position.v.z - s.pd.z, r.orientation.omega.x - s.omega.x, r.orientation.omega.y - s.omega.y, r.orientation.omega.z - s.omega.z);
+        let ev = Vector6::new(
+            r.position.v.x - s.pd.x,
+            r.position.v.y - s.pd.y,
+            r.position.v.z - s.pd.z,
+            r.orientation.omega.x - s.omega.x,
+            r.orientation.omega.y - s.omega.y,
+            r.orientation.omega.z - s.omega.z,
+        );
         let w = self.k.component_mul(&e) + self.d.component_mul(&ev);
         // Λ = (J M⁻¹ Jᵀ + ρ² I)⁻¹, with M⁻¹Jᵀ from the factor of M.
         self.minv_jt.tr_copy_from(&s.J);

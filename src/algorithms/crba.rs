@@ -84,7 +84,11 @@ impl Crb {
     /// The entry (a, b) of the rotational part.
     #[inline(always)]
     fn at(&self, a: usize, b: usize) -> f64 {
-        if a == b { self.I[a] } else { self.I[6 - a - b] }
+        if a == b {
+            self.I[a]
+        } else {
+            self.I[6 - a - b]
+        }
     }
 }
 
@@ -181,7 +185,11 @@ fn node_leaf_prismatic(model: &Model, i: usize, q: f64, up: bool, F0: &mut [f64;
         h[2] * a[0] - h[0] * a[2] + t[2] * f[0] - t[0] * f[2],
         h[0] * a[1] - h[1] * a[0] + t[0] * f[1] - t[1] * f[0],
     ];
-    if up { shift(&Yr, &t) } else { Crb::from_packed(&model.body_c[i]) }
+    if up {
+        shift(&Yr, &t)
+    } else {
+        Crb::from_packed(&model.body_c[i])
+    }
 }
 
 /// A revolute joint about coordinate axis K whose `liMi` rotation is
@@ -238,7 +246,11 @@ impl<const K: usize, const PK: usize, const D: bool, const Q: bool, const TA: us
             return o;
         }
         let y = rot::<K>(x, self.s, self.c);
-        if D { rot::<PK>(y, self.ps, self.pc) } else { y }
+        if D {
+            rot::<PK>(y, self.ps, self.pc)
+        } else {
+            y
+        }
     }
 
     /// `liMi · F` (from this joint's frame to its parent's).
@@ -391,9 +403,21 @@ fn node_fast<const K: usize, const PK: usize, const D: bool, const Q: bool, cons
 /// same rotation and shift as a revolute fast path (the Panda's fingers).
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn node_prismatic<const K: usize>(a: [f64; 3], t: [f64; 3], (s, c): (f64, f64), Y: &Crb, up: bool, Fs: &mut [[f64; 6]], mut out: MOut, yp: &mut Crb) {
+fn node_prismatic<const K: usize>(
+    a: [f64; 3],
+    t: [f64; 3],
+    (s, c): (f64, f64),
+    Y: &Crb,
+    up: bool,
+    Fs: &mut [[f64; 6]],
+    mut out: MOut,
+    yp: &mut Crb,
+) {
     let h = Y.h;
-    let F = Col { f: [Y.m * a[0], Y.m * a[1], Y.m * a[2]], n: [h[1] * a[2] - h[2] * a[1], h[2] * a[0] - h[0] * a[2], h[0] * a[1] - h[1] * a[0]] };
+    let F = Col {
+        f: [Y.m * a[0], Y.m * a[1], Y.m * a[2]],
+        n: [h[1] * a[2] - h[2] * a[1], h[2] * a[0] - h[0] * a[2], h[0] * a[1] - h[1] * a[0]],
+    };
     let proj = |x: &[f64; 6]| a[0] * x[0] + a[1] * x[1] + a[2] * x[2];
     let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
     let (M0, Mk) = out.split();
@@ -442,16 +466,7 @@ fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut
 /// [`node_fast`] for any joint, through `liMi[i]`.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-fn node_general(
-    model: &Model,
-    liMi: &[Se3],
-    i: usize,
-    Y: &Crb,
-    up: bool,
-    Fs: &mut [[f64; 6]],
-    mut out: MOut,
-    yp: &mut Crb,
-) {
+fn node_general(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], mut out: MOut, yp: &mut Crb) {
     let jm = &model.joints[i];
     let y = Y.to_origin();
     let X = &liMi[i];
@@ -559,7 +574,8 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
         let carried = flow & tree::CARRY_OUT != 0;
         if !jc.revolute && end == i + 1 {
             // A leaf prismatic joint: its inertia is its body's.
-            *(if carried { &mut carry } else { &mut share }) = node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci]);
+            *(if carried { &mut carry } else { &mut share }) =
+                node_leaf_prismatic(model, i, q[ci], up, &mut data.crb_F[i], &mut M[ci * nv + ci]);
         } else {
             let mut Y = Crb::from_packed(&model.body_c[i]);
             if flow & tree::CARRY_IN != 0 {
@@ -576,11 +592,7 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             let Fs = &mut data.crb_F[i..end];
             let yp = if carried { &mut carry } else { &mut share };
             let zr = flow & tree::TO_ROOT_Z != 0;
-            dispatch!(
-                jc.crba_node,
-                node_fast(jc, sc, &Y, up, zr, Fs, out, yp),
-                node_other(model, &data.liMi, i, &Y, up, Fs, out, yp)
-            );
+            dispatch!(jc.crba_node, node_fast(jc, sc, &Y, up, zr, Fs, out, yp), node_other(model, &data.liMi, i, &Y, up, Fs, out, yp));
         }
         if !up || carried {
             continue;

@@ -69,13 +69,7 @@ pub(crate) fn fill_joint_jacobians(model: &Model, data: &mut Data) {
 /// `data.oMi` of the joints supporting the frame only, so
 /// [`forward_kinematics`] must have run for the current q. Errors if `J`
 /// has the wrong number of columns.
-pub fn frame_jacobian(
-    model: &Model,
-    data: &Data,
-    frame: FrameId,
-    rf: ReferenceFrame,
-    J: &mut Matrix6xX<f64>,
-) -> Result<()> {
+pub fn frame_jacobian(model: &Model, data: &Data, frame: FrameId, rf: ReferenceFrame, J: &mut Matrix6xX<f64>) -> Result<()> {
     if J.ncols() != model.nv {
         return Err(Error::SizeMismatch { what: "Jacobian columns", got: J.ncols(), expected: model.nv });
     }

@@ -13,14 +13,7 @@ use crate::model::{Data, FrameId, Model};
 /// `rf` (`LocalWorldAligned`: world axes, the lab's convention), as
 /// [linear; angular]. Leaves `data.v` and `data.a` (the bias accelerations)
 /// filled.
-pub fn frame_jdot_qdot(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    v: &[f64],
-    frame: FrameId,
-    rf: ReferenceFrame,
-) -> Result<Vector6<f64>> {
+pub fn frame_jdot_qdot(model: &Model, data: &mut Data, q: &[f64], v: &[f64], frame: FrameId, rf: ReferenceFrame) -> Result<Vector6<f64>> {
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
     fk_acc_pass(model, data, q, v, None);

@@ -85,39 +85,138 @@ macro_rules! kin_match {
         #[allow(unused_imports)]
         use $crate::algorithms::kinematics::{FastJoint, PrismJoint};
         match $code {
-            1 => { type $T = FastJoint<0, 0, 0>; $e }
-            2 => { type $T = FastJoint<0, 1, 1>; $e }
-            3 => { type $T = FastJoint<0, 2, 1>; $e }
-            4 => { type $T = FastJoint<0, 1, 2>; $e }
-            5 => { type $T = FastJoint<0, 1, 3>; $e }
-            6 => { type $T = FastJoint<0, 2, 2>; $e }
-            7 => { type $T = FastJoint<0, 2, 3>; $e }
-            8 => { type $T = FastJoint<1, 1, 0>; $e }
-            9 => { type $T = FastJoint<1, 2, 1>; $e }
-            10 => { type $T = FastJoint<1, 0, 1>; $e }
-            11 => { type $T = FastJoint<1, 2, 2>; $e }
-            12 => { type $T = FastJoint<1, 2, 3>; $e }
-            13 => { type $T = FastJoint<1, 0, 2>; $e }
-            14 => { type $T = FastJoint<1, 0, 3>; $e }
-            15 => { type $T = FastJoint<2, 2, 0>; $e }
-            16 => { type $T = FastJoint<2, 0, 1>; $e }
-            17 => { type $T = FastJoint<2, 1, 1>; $e }
-            18 => { type $T = FastJoint<2, 0, 2>; $e }
-            19 => { type $T = FastJoint<2, 0, 3>; $e }
-            20 => { type $T = FastJoint<2, 1, 2>; $e }
-            21 => { type $T = FastJoint<2, 1, 3>; $e }
-            22 => { type $T = PrismJoint<0, 0>; $e }
-            23 => { type $T = PrismJoint<0, 1>; $e }
-            24 => { type $T = PrismJoint<0, 2>; $e }
-            25 => { type $T = PrismJoint<1, 0>; $e }
-            26 => { type $T = PrismJoint<1, 1>; $e }
-            27 => { type $T = PrismJoint<1, 2>; $e }
-            28 => { type $T = PrismJoint<2, 0>; $e }
-            29 => { type $T = PrismJoint<2, 1>; $e }
-            30 => { type $T = PrismJoint<2, 2>; $e }
-            31 => { type $T = FastJoint<0, 0, 1>; $e }
-            32 => { type $T = FastJoint<1, 1, 1>; $e }
-            33 => { type $T = FastJoint<2, 2, 1>; $e }
+            1 => {
+                type $T = FastJoint<0, 0, 0>;
+                $e
+            }
+            2 => {
+                type $T = FastJoint<0, 1, 1>;
+                $e
+            }
+            3 => {
+                type $T = FastJoint<0, 2, 1>;
+                $e
+            }
+            4 => {
+                type $T = FastJoint<0, 1, 2>;
+                $e
+            }
+            5 => {
+                type $T = FastJoint<0, 1, 3>;
+                $e
+            }
+            6 => {
+                type $T = FastJoint<0, 2, 2>;
+                $e
+            }
+            7 => {
+                type $T = FastJoint<0, 2, 3>;
+                $e
+            }
+            8 => {
+                type $T = FastJoint<1, 1, 0>;
+                $e
+            }
+            9 => {
+                type $T = FastJoint<1, 2, 1>;
+                $e
+            }
+            10 => {
+                type $T = FastJoint<1, 0, 1>;
+                $e
+            }
+            11 => {
+                type $T = FastJoint<1, 2, 2>;
+                $e
+            }
+            12 => {
+                type $T = FastJoint<1, 2, 3>;
+                $e
+            }
+            13 => {
+                type $T = FastJoint<1, 0, 2>;
+                $e
+            }
+            14 => {
+                type $T = FastJoint<1, 0, 3>;
+                $e
+            }
+            15 => {
+                type $T = FastJoint<2, 2, 0>;
+                $e
+            }
+            16 => {
+                type $T = FastJoint<2, 0, 1>;
+                $e
+            }
+            17 => {
+                type $T = FastJoint<2, 1, 1>;
+                $e
+            }
+            18 => {
+                type $T = FastJoint<2, 0, 2>;
+                $e
+            }
+            19 => {
+                type $T = FastJoint<2, 0, 3>;
+                $e
+            }
+            20 => {
+                type $T = FastJoint<2, 1, 2>;
+                $e
+            }
+            21 => {
+                type $T = FastJoint<2, 1, 3>;
+                $e
+            }
+            22 => {
+                type $T = PrismJoint<0, 0>;
+                $e
+            }
+            23 => {
+                type $T = PrismJoint<0, 1>;
+                $e
+            }
+            24 => {
+                type $T = PrismJoint<0, 2>;
+                $e
+            }
+            25 => {
+                type $T = PrismJoint<1, 0>;
+                $e
+            }
+            26 => {
+                type $T = PrismJoint<1, 1>;
+                $e
+            }
+            27 => {
+                type $T = PrismJoint<1, 2>;
+                $e
+            }
+            28 => {
+                type $T = PrismJoint<2, 0>;
+                $e
+            }
+            29 => {
+                type $T = PrismJoint<2, 1>;
+                $e
+            }
+            30 => {
+                type $T = PrismJoint<2, 2>;
+                $e
+            }
+            31 => {
+                type $T = FastJoint<0, 0, 1>;
+                $e
+            }
+            32 => {
+                type $T = FastJoint<1, 1, 1>;
+                $e
+            }
+            33 => {
+                type $T = FastJoint<2, 2, 1>;
+                $e
+            }
             _ => $general,
         }
     }};
@@ -209,14 +308,20 @@ pub(crate) fn fk_general(model: &Model, data: &mut Kin<'_>, i: usize, qi: f64, w
         (Rot3::Identity, Some(model.joints[i].axis.vector() * qi), (0.0, 1.0))
     };
     let (liR, liT) = match jc.pl_rot {
-        Rot3::Identity => (rq.matrix(), match tq {
-            None => jc.pl_t,
-            Some(t) => jc.pl_t + t,
-        }),
-        ref pl => (rq.right_mul(&pl.matrix()), match tq {
-            None => jc.pl_t,
-            Some(t) => jc.pl_t + pl.mul_vec(&t),
-        }),
+        Rot3::Identity => (
+            rq.matrix(),
+            match tq {
+                None => jc.pl_t,
+                Some(t) => jc.pl_t + t,
+            },
+        ),
+        ref pl => (
+            rq.right_mul(&pl.matrix()),
+            match tq {
+                None => jc.pl_t,
+                Some(t) => jc.pl_t + pl.mul_vec(&t),
+            },
+        ),
     };
     if world {
         data.oMi[i] = if p == 0 {
@@ -638,11 +743,7 @@ impl<const A: usize, const P: usize> JointOps for PrismJoint<A, P> {
     }
     #[inline(always)]
     fn rotate_inertia(&self, y: &OriginInertia) -> OriginInertia {
-        OriginInertia {
-            m: y.m,
-            h: rot_axis::<P, false>(&y.h, self.ps, self.pc),
-            I: congruence_axis::<P>(&y.I, self.ps, self.pc),
-        }
+        OriginInertia { m: y.m, h: rot_axis::<P, false>(&y.h, self.ps, self.pc), I: congruence_axis::<P>(&y.I, self.ps, self.pc) }
     }
     #[inline(always)]
     fn inertia_times_s(&self, y: &OriginInertia) -> crate::spatial::Force {

@@ -36,7 +36,9 @@ fn vector_entries(text: &str) -> std::result::Result<Vec<f64>, String> {
     text.split(',')
         .map(|s| s.trim())
         .enumerate()
-        .map(|(k, s)| s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("entry {} `{s}` is not a finite number", k + 1)))
+        .map(|(k, s)| {
+            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("entry {} `{s}` is not a finite number", k + 1))
+        })
         .collect()
 }
 
@@ -132,7 +134,8 @@ impl Cli {
             Command::Run(args) => run(args).map(|_| ()),
             Command::Dynamics(args) => {
                 let report = dynamics_report(args)?;
-                let text = serde_json::to_string_pretty(&report).map_err(|e| Error::InvalidInput(format!("the report could not be written as JSON: {e}")))?;
+                let text = serde_json::to_string_pretty(&report)
+                    .map_err(|e| Error::InvalidInput(format!("the report could not be written as JSON: {e}")))?;
                 println!("{text}");
                 Ok(())
             }

@@ -23,7 +23,8 @@ impl Progress {
         if quiet {
             Progress::Quiet
         } else if std::io::stderr().is_terminal() {
-            let style = ProgressStyle::with_template("{prefix} [{bar:40}] {percent:>3}% {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar());
+            let style = ProgressStyle::with_template("{prefix} [{bar:40}] {percent:>3}% {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar());
             let bar = ProgressBar::hidden().with_style(style.progress_chars("=> "));
             bar.set_draw_target(ProgressDrawTarget::stderr());
             Progress::Bar(bar)

@@ -206,7 +206,13 @@ fn default_rho() -> f64 {
 impl ControllerConfig {
     /// The lab's defaults for a law.
     pub fn new(kind: ControllerKind) -> Self {
-        Self { kind, gains: Gains::default(), rho: default_rho(), pseudo_inverse: PseudoInverseKind::default(), null_space: NullSpace::default() }
+        Self {
+            kind,
+            gains: Gains::default(),
+            rho: default_rho(),
+            pseudo_inverse: PseudoInverseKind::default(),
+            null_space: NullSpace::default(),
+        }
     }
 
     /// The regularisation of the 6D law.
@@ -234,7 +240,8 @@ impl ControllerConfig {
         let g = &self.gains;
         let n = model.nv;
         let q0 = DVector::from_column_slice(q_posture);
-        let postural = super::laws::Postural { kq: Gains::joint(&g.kq, n), dq: Gains::joint(&g.dq, n), q0: q0.clone(), null_space: self.null_space };
+        let postural =
+            super::laws::Postural { kq: Gains::joint(&g.kq, n), dq: Gains::joint(&g.dq, n), q0: q0.clone(), null_space: self.null_space };
         let (kx, dx) = (Gains::v3(&g.kx), Gains::v3(&g.dx));
         Ok(match self.kind {
             ControllerKind::IkJointPd => Box::new(IkJointPd::new(model, Gains::joint(&g.kp, n), Gains::joint(&g.kd, n), q0)),
@@ -245,10 +252,13 @@ impl ControllerConfig {
             ControllerKind::CartesianId => Box::new(CartesianId::new(model, kx, dx, postural)),
             ControllerKind::CartesianIdSimplified => Box::new(CartesianIdSimplified::new(model, kx, dx, postural)),
             ControllerKind::Pd6d | ControllerKind::Pd6dQuaternion => {
-                let kind = if self.kind == ControllerKind::Pd6d { OrientationErrorKind::AngleAxis } else { OrientationErrorKind::Quaternion };
+                let kind =
+                    if self.kind == ControllerKind::Pd6d { OrientationErrorKind::AngleAxis } else { OrientationErrorKind::Quaternion };
                 Box::new(Pd6d::new(model, kind, kx, dx, Gains::v3(&g.ko), Gains::v3(&g.do_)))
             }
-            ControllerKind::Id6d => Box::new(Id6d::new(model, kx, dx, Gains::v3(&g.ko), Gains::v3(&g.do_), self.pseudo_inverse(), postural)),
+            ControllerKind::Id6d => {
+                Box::new(Id6d::new(model, kx, dx, Gains::v3(&g.ko), Gains::v3(&g.do_), self.pseudo_inverse(), postural))
+            }
         })
     }
 }

@@ -43,7 +43,15 @@ pub struct Id6d {
 impl Id6d {
     /// A controller for `model`; `postural` acts only on an arm with more
     /// than six joints.
-    pub fn new(model: &Model, kx: Vector3<f64>, dx: Vector3<f64>, ko: Vector3<f64>, do_: Vector3<f64>, mode: PseudoInverse, postural: Postural) -> Self {
+    pub fn new(
+        model: &Model,
+        kx: Vector3<f64>,
+        dx: Vector3<f64>,
+        ko: Vector3<f64>,
+        do_: Vector3<f64>,
+        mode: PseudoInverse,
+        postural: Postural,
+    ) -> Self {
         let rho = match mode {
             PseudoInverse::Damped(r) | PseudoInverse::Svd(r) => r,
             PseudoInverse::Exact => 0.0,

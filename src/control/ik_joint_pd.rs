@@ -106,7 +106,8 @@ impl Controller for IkJointPd {
         // q̇_d = J# ṗ_d (J# at q_d, from the last Newton step).
         self.qd_d.gemv_tr(1.0, &self.alg.jt_pinv, &r.position.v, 0.0);
         // q̈_d = J# (p̈_d − J̇q̇) at (q_d, q̇_d).
-        let jdqd = frame_jdot_qdot(model, &mut self.ik, self.q_d.as_slice(), self.qd_d.as_slice(), s.frame, ReferenceFrame::LocalWorldAligned)?;
+        let jdqd =
+            frame_jdot_qdot(model, &mut self.ik, self.q_d.as_slice(), self.qd_d.as_slice(), s.frame, ReferenceFrame::LocalWorldAligned)?;
         let acc = r.position.a - jdqd.fixed_rows::<3>(0);
         self.qdd_d.gemv_tr(1.0, &self.alg.jt_pinv, &acc, 0.0);
         // τ = M q̈_d + h + Kp (q_d − q) + Kd (q̇_d − q̇)

@@ -228,7 +228,13 @@ pub struct TorqueLimitStats {
 
 impl TorqueLimitStats {
     fn new(n: usize) -> Self {
-        Self { ticks: 0, saturated_steps: vec![0; n], steps_over_effort: vec![0; n], worst_effort_ratio: vec![0.0; n], rate_limited_steps: 0 }
+        Self {
+            ticks: 0,
+            saturated_steps: vec![0; n],
+            steps_over_effort: vec![0; n],
+            worst_effort_ratio: vec![0.0; n],
+            rate_limited_steps: 0,
+        }
     }
 
     fn clear(&mut self) {
@@ -697,7 +703,8 @@ mod tests {
         assert_eq!(l.stats().saturated_steps[5], 12);
         assert_eq!(l.last_sent(), Some(&seen[11][..]));
         // A rate of 500 N·m/s at 2 ms is also 1 N·m per tick.
-        let mut l = TorqueLimiter::new(&ur5(), &LimitsConfig { torque_limits: TorqueLimits::None, torque_rate_limit: Some(500.0) }, 2e-3).unwrap();
+        let mut l =
+            TorqueLimiter::new(&ur5(), &LimitsConfig { torque_limits: TorqueLimits::None, torque_rate_limit: Some(500.0) }, 2e-3).unwrap();
         l.reset(Some(&[0.0; 6])).unwrap();
         let mut tau = [5.0; 6];
         assert!(l.apply(&mut tau).unwrap().rate_limited);
@@ -741,7 +748,9 @@ mod tests {
         assert_eq!(l.stats().ticks, 0);
         assert!(l.apply(&mut [0.0; 7]).is_err());
         let model = ur5();
-        let bad = |torque_limits, rate| TorqueLimiter::new(&model, &LimitsConfig { torque_limits, torque_rate_limit: rate }, 1e-3).unwrap_err().to_string();
+        let bad = |torque_limits, rate| {
+            TorqueLimiter::new(&model, &LimitsConfig { torque_limits, torque_rate_limit: rate }, 1e-3).unwrap_err().to_string()
+        };
         assert!(bad(TorqueLimits::Values(vec![1.0; 5]), None).contains("5 values"));
         assert!(bad(TorqueLimits::Values(vec![1.0, 1.0, 1.0, 1.0, 1.0, -1.0]), None).contains("> 0"));
         assert!(bad(TorqueLimits::None, Some(0.0)).contains("torque_rate_limit"));
@@ -785,13 +794,18 @@ mod tests {
         let y = |t: &str| serde_yaml::from_str::<LimitsConfig>(t);
         assert_eq!(y("torque_limits: true").unwrap().torque_limits, TorqueLimits::Urdf);
         assert_eq!(y("torque_limits: false").unwrap().torque_limits, TorqueLimits::None);
-        assert_eq!(y("torque_limits: urdf\ntorque_rate_limit: 1000").unwrap(), LimitsConfig { torque_limits: TorqueLimits::Urdf, torque_rate_limit: Some(1000.0) });
+        assert_eq!(
+            y("torque_limits: urdf\ntorque_rate_limit: 1000").unwrap(),
+            LimitsConfig { torque_limits: TorqueLimits::Urdf, torque_rate_limit: Some(1000.0) }
+        );
         assert_eq!(y("torque_limits: [1, 2, 3]").unwrap().torque_limits, TorqueLimits::Values(vec![1.0, 2.0, 3.0]));
         assert_eq!(y("{}").unwrap(), LimitsConfig::default());
         assert!(y("torque_limits: fast").is_err());
         assert!(y("torque_limits: [1, -2]").is_err());
         assert!(y("torque_limit: urdf").is_err(), "unknown keys are refused");
-        for c in [LimitsConfig::default(), LimitsConfig { torque_limits: TorqueLimits::Values(vec![3.5, 4.0]), torque_rate_limit: Some(10.0) }] {
+        for c in
+            [LimitsConfig::default(), LimitsConfig { torque_limits: TorqueLimits::Values(vec![3.5, 4.0]), torque_rate_limit: Some(10.0) }]
+        {
             let text = serde_yaml::to_string(&c).unwrap();
             assert_eq!(y(&text).unwrap(), c, "{text}");
         }
@@ -820,7 +834,11 @@ mod tests {
         let frame = model.frame_id("ee_link").unwrap();
         let task = TaskState::new(&model, frame);
         let (z, I) = (nalgebra::Vector3::zeros(), nalgebra::Matrix3::identity());
-        let reference = TaskReference { t: 0.0, position: crate::trajectory::LinearSample::at_rest(z), orientation: crate::trajectory::AngularSample::at_rest(I, z) };
+        let reference = TaskReference {
+            t: 0.0,
+            position: crate::trajectory::LinearSample::at_rest(z),
+            orientation: crate::trajectory::AngularSample::at_rest(I, z),
+        };
         let l = limiter(TorqueLimits::Urdf, Some(1000.0));
         let mut c = TorqueLimited::new(Box::new(Constant(20.0)), l);
         assert_eq!(c.name(), "constant");

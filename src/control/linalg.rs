@@ -274,7 +274,7 @@ mod tests {
         let j = jacobian();
         let inv = gram_inverse(&(j * j.transpose()), PseudoInverse::Exact).unwrap();
         let pinv = j.transpose() * inv; // J# (6×3)
-        // Penrose conditions.
+                                        // Penrose conditions.
         assert!((j * pinv * j - j).norm() < 1e-12);
         assert!((pinv * j * pinv - pinv).norm() < 1e-12);
         assert!(((j * pinv).transpose() - j * pinv).norm() < 1e-12);

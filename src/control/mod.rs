@@ -45,8 +45,11 @@ pub use cartesian_pd::{CartesianPd, CartesianPdVariant};
 pub use config::{ControllerConfig, ControllerKind, Gains, NullSpace, PseudoInverseKind};
 pub use id_6d::Id6d;
 pub use ik_joint_pd::IkJointPd;
+pub use limits::{
+    JointLimitMonitor, JointLimitStats, JointLimitTick, LimitTick, LimitsConfig, TorqueLimitStats, TorqueLimited, TorqueLimiter,
+    TorqueLimits,
+};
 pub use pd_6d::{OrientationErrorKind, Pd6d};
-pub use limits::{JointLimitMonitor, JointLimitStats, JointLimitTick, LimitTick, LimitsConfig, TorqueLimitStats, TorqueLimited, TorqueLimiter, TorqueLimits};
 pub use task::TaskState;
 
 use crate::error::Result;

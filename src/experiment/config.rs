@@ -150,7 +150,10 @@ impl ExperimentConfig {
             return Err(Error::Config(format!("`duration` = {} must be finite and > 0", self.duration)));
         }
         if !(self.duration / self.sim.dt <= MAX_STEPS) {
-            return Err(Error::Config(format!("`duration` / `dt` = {:?} / {:?} is more than {MAX_STEPS:e} steps", self.duration, self.sim.dt)));
+            return Err(Error::Config(format!(
+                "`duration` / `dt` = {:?} / {:?} is more than {MAX_STEPS:e} steps",
+                self.duration, self.sim.dt
+            )));
         }
         Ok(())
     }
@@ -168,7 +171,10 @@ impl ExperimentConfig {
                 return Ok(());
             }
             let expected = if one_allowed { format!("1 or {n}") } else { n.to_string() };
-            Err(Error::Config(format!("`{what}` has {len} entries, expected {expected}: the model `{}` has the joints {names}", model.name)))
+            Err(Error::Config(format!(
+                "`{what}` has {len} entries, expected {expected}: the model `{}` has the joints {names}",
+                model.name
+            )))
         };
         sized("q0", self.q0.len(), false)?;
         let g = &self.controller.gains;
@@ -177,7 +183,12 @@ impl ExperimentConfig {
         }
         if model.frame_id(&self.frame).is_err() {
             let links: Vec<&str> = model.frames.iter().filter(|f| f.kind == FrameKind::Body).map(|f| f.name.as_str()).collect();
-            return Err(Error::Config(format!("`frame`: the model `{}` has no frame `{}` (its links: {})", model.name, self.frame, links.join(" "))));
+            return Err(Error::Config(format!(
+                "`frame`: the model `{}` has no frame `{}` (its links: {})",
+                model.name,
+                self.frame,
+                links.join(" ")
+            )));
         }
         self.validate(n)
     }
@@ -190,9 +201,7 @@ impl ExperimentConfig {
     /// Applies one `NAME=VALUE` override (the runner's `--set`, the
     /// controller node's params). 3-vector gains accept one number.
     pub fn set(&mut self, assignment: &str) -> Result<()> {
-        let (name, value) = assignment
-            .split_once('=')
-            .ok_or_else(|| Error::Config(format!("`{assignment}` is not NAME=VALUE")))?;
+        let (name, value) = assignment.split_once('=').ok_or_else(|| Error::Config(format!("`{assignment}` is not NAME=VALUE")))?;
         self.set_value(name.trim(), value.trim())
     }
 

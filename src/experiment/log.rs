@@ -98,23 +98,15 @@ fn validate_header<S: AsRef<str>>(header: &[S]) -> Result<Vec<String>, Error> {
     for (i, name) in header.iter().enumerate() {
         let name = name.as_ref();
         if name.is_empty() {
-            return Err(Error::InvalidInput(format!(
-                "log header column {} has an empty name",
-                i + 1
-            )));
+            return Err(Error::InvalidInput(format!("log header column {} has an empty name", i + 1)));
         }
-        if name
-            .chars()
-            .any(|c| c == ',' || c == '"' || c.is_control() || c.is_whitespace())
-        {
+        if name.chars().any(|c| c == ',' || c == '"' || c.is_control() || c.is_whitespace()) {
             return Err(Error::InvalidInput(format!(
                 "log header column `{name}` contains a comma, quote, whitespace or control character"
             )));
         }
         if names.iter().any(|n| n == name) {
-            return Err(Error::InvalidInput(format!(
-                "log header column `{name}` appears more than once"
-            )));
+            return Err(Error::InvalidInput(format!("log header column `{name}` appears more than once")));
         }
         names.push(name.to_string());
     }
@@ -127,11 +119,7 @@ fn validate_header<S: AsRef<str>>(header: &[S]) -> Result<Vec<String>, Error> {
 fn push_f64(out: &mut String, v: f64) {
     let a = v.abs();
     // Writing into a String cannot fail.
-    let _ = if a != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) {
-        write!(out, "{v:e}")
-    } else {
-        write!(out, "{v}")
-    };
+    let _ = if a != 0.0 && a.is_finite() && !(1e-5..1e16).contains(&a) { write!(out, "{v:e}") } else { write!(out, "{v}") };
 }
 
 impl LogBuffer {
@@ -153,11 +141,7 @@ impl LogBuffer {
                 .map_err(|e| Error::InvalidInput(format!("a log of {rows} rows × {} columns cannot be reserved: {e}", names.len())))?;
             columns.push(c);
         }
-        Ok(Self {
-            names,
-            columns,
-            rows: 0,
-        })
+        Ok(Self { names, columns, rows: 0 })
     }
 
     /// Reserves room for `additional` more rows in every column.
@@ -171,11 +155,7 @@ impl LogBuffer {
     /// header order. Does not allocate while within the reserved capacity.
     pub fn push_row(&mut self, row: &[f64]) -> Result<(), Error> {
         if row.len() != self.columns.len() {
-            return Err(Error::SizeMismatch {
-                what: "log row",
-                got: row.len(),
-                expected: self.columns.len(),
-            });
+            return Err(Error::SizeMismatch { what: "log row", got: row.len(), expected: self.columns.len() });
         }
         for (c, &v) in self.columns.iter_mut().zip(row) {
             c.push(v);
@@ -230,8 +210,7 @@ impl LogBuffer {
     /// Like [`column`](Self::column), but a missing column is an
     /// [`Error::InvalidInput`] naming it.
     pub fn require(&self, name: &str) -> Result<&[f64], Error> {
-        self.column(name)
-            .ok_or_else(|| Error::InvalidInput(format!("log has no column `{name}`")))
+        self.column(name).ok_or_else(|| Error::InvalidInput(format!("log has no column `{name}`")))
     }
 
     /// The value at (`row`, `column index`).
@@ -242,17 +221,10 @@ impl LogBuffer {
     /// Copies row `row` into `out` (which must have one slot per column).
     pub fn row_into(&self, row: usize, out: &mut [f64]) -> Result<(), Error> {
         if out.len() != self.columns.len() {
-            return Err(Error::SizeMismatch {
-                what: "log row buffer",
-                got: out.len(),
-                expected: self.columns.len(),
-            });
+            return Err(Error::SizeMismatch { what: "log row buffer", got: out.len(), expected: self.columns.len() });
         }
         if row >= self.rows {
-            return Err(Error::InvalidInput(format!(
-                "log row {row} out of range (log has {} rows)",
-                self.rows
-            )));
+            return Err(Error::InvalidInput(format!("log row {row} out of range (log has {} rows)", self.rows)));
         }
         for (o, c) in out.iter_mut().zip(&self.columns) {
             *o = c[row];
@@ -283,10 +255,7 @@ impl LogBuffer {
 
     /// Writes the log as a CSV file at `path` (created or truncated).
     pub fn save_csv(&self, path: &Path) -> Result<(), Error> {
-        let io_err = |source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        };
+        let io_err = |source| Error::Io { path: path.to_path_buf(), source };
         let file = std::fs::File::create(path).map_err(io_err)?;
         let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
         self.write_csv(&mut w).map_err(io_err)?;
@@ -298,20 +267,12 @@ impl LogBuffer {
     /// ignored; a line with the wrong number of fields or a field that is not
     /// a number is an [`Error::InvalidInput`] naming the line.
     pub fn from_csv_str(text: &str, source: &str) -> Result<Self, Error> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
-            .filter(|(_, l)| !l.trim().is_empty());
+        let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r'))).filter(|(_, l)| !l.trim().is_empty());
         let Some((header_line, header)) = lines.next() else {
-            return Err(Error::InvalidInput(format!(
-                "{source}: empty CSV, no header"
-            )));
+            return Err(Error::InvalidInput(format!("{source}: empty CSV, no header")));
         };
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        let mut log = Self::new(&names).map_err(|e| {
-            Error::InvalidInput(format!("{source}: line {header_line}: bad header: {e}"))
-        })?;
+        let mut log = Self::new(&names).map_err(|e| Error::InvalidInput(format!("{source}: line {header_line}: bad header: {e}")))?;
         let n = log.n_columns();
         let mut row = vec![0.0; n];
         for (line_no, line) in lines {
@@ -323,16 +284,11 @@ impl LogBuffer {
                 }
                 let field = field.trim();
                 row[i] = field.parse::<f64>().map_err(|_| {
-                    Error::InvalidInput(format!(
-                        "{source}: line {line_no}: column `{}`: `{field}` is not a number",
-                        names[i]
-                    ))
+                    Error::InvalidInput(format!("{source}: line {line_no}: column `{}`: `{field}` is not a number", names[i]))
                 })?;
             }
             if count != n {
-                return Err(Error::InvalidInput(format!(
-                    "{source}: line {line_no}: {count} fields, expected {n}"
-                )));
+                return Err(Error::InvalidInput(format!("{source}: line {line_no}: {count} fields, expected {n}")));
             }
             log.push_row(&row)?;
         }
@@ -342,10 +298,7 @@ impl LogBuffer {
 
 /// Reads a CSV log written by [`LogBuffer::save_csv`].
 pub fn read_csv(path: &Path) -> Result<LogBuffer, Error> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
     LogBuffer::from_csv_str(&text, &path.display().to_string())
 }
 
@@ -354,8 +307,7 @@ mod tests {
     use super::*;
 
     fn temp_dir(name: &str) -> std::path::PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("tsc_log_test_{}_{}", name, std::process::id()));
+        let dir = std::env::temp_dir().join(format!("tsc_log_test_{}_{}", name, std::process::id()));
         std::fs::create_dir_all(&dir).expect("create temp dir");
         dir
     }
@@ -401,8 +353,7 @@ mod tests {
             x ^= x >> 7;
             x ^= x << 17;
             let v = f64::from_bits((x >> 12) | 0x3FF0_0000_0000_0000) - 1.5;
-            log.push_row(&[i as f64 * 1e-3, v, v * 1e-9, v * 1e9])
-                .expect("row");
+            log.push_row(&[i as f64 * 1e-3, v, v * 1e-9, v * 1e9]).expect("row");
         }
         let dir = temp_dir("roundtrip");
         let path = dir.join("log.csv");
@@ -428,14 +379,7 @@ mod tests {
     #[test]
     fn wrong_row_length_is_an_error() {
         let mut log = LogBuffer::new(&["t", "x"]).expect("header");
-        assert!(matches!(
-            log.push_row(&[1.0]),
-            Err(Error::SizeMismatch {
-                got: 1,
-                expected: 2,
-                ..
-            })
-        ));
+        assert!(matches!(log.push_row(&[1.0]), Err(Error::SizeMismatch { got: 1, expected: 2, .. })));
         assert!(log.push_row(&[1.0, 2.0, 3.0]).is_err());
         assert!(log.is_empty());
         log.push_row(&[1.0, 2.0]).expect("row");
@@ -481,15 +425,11 @@ mod tests {
         assert!(msg.contains("`x`"), "{msg}");
 
         let text = "t,x\n0,1\n0.1,2,3\n";
-        let msg = LogBuffer::from_csv_str(text, "f.csv")
-            .expect_err("must fail")
-            .to_string();
+        let msg = LogBuffer::from_csv_str(text, "f.csv").expect_err("must fail").to_string();
         assert!(msg.contains("line 3"), "{msg}");
 
         let text = "t,x\n0\n";
-        let msg = LogBuffer::from_csv_str(text, "f.csv")
-            .expect_err("must fail")
-            .to_string();
+        let msg = LogBuffer::from_csv_str(text, "f.csv").expect_err("must fail").to_string();
         assert!(msg.contains("line 2"), "{msg}");
 
         assert!(LogBuffer::from_csv_str("", "f.csv").is_err());

@@ -142,10 +142,7 @@ fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> 
 }
 
 fn vec_nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-    Ok(Vec::<Option<f64>>::deserialize(d)?
-        .into_iter()
-        .map(|v| v.unwrap_or(f64::NAN))
-        .collect())
+    Ok(Vec::<Option<f64>>::deserialize(d)?.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())
 }
 
 /// Max of absolute values, propagating NaN (unlike `f64::max`).
@@ -176,11 +173,7 @@ fn stats(n: usize, ss_start: usize, err: impl Fn(usize) -> f64) -> ErrorStats {
         }
     }
     let ss_count = n.saturating_sub(ss_start).max(1);
-    ErrorStats {
-        rms: (sum_sq / n as f64).sqrt(),
-        max_abs: max_abs((0..n).map(&err)),
-        steady_state: ss_sum / ss_count as f64,
-    }
+    ErrorStats { rms: (sum_sq / n as f64).sqrt(), max_abs: max_abs((0..n).map(&err)), steady_state: ss_sum / ss_count as f64 }
 }
 
 fn vector_stats(n: usize, ss_start: usize, e: [&dyn Fn(usize) -> f64; 3]) -> VectorErrorStats {
@@ -198,9 +191,7 @@ fn vector_stats(n: usize, ss_start: usize, e: [&dyn Fn(usize) -> f64; 3]) -> Vec
 /// The torque columns `tau1..tauN` of `log`, in joint order. Stops at the
 /// first missing index.
 fn torque_columns(log: &LogBuffer) -> Vec<&[f64]> {
-    (1..)
-        .map_while(|i| log.column(&format!("tau{i}")))
-        .collect()
+    (1..).map_while(|i| log.column(&format!("tau{i}"))).collect()
 }
 
 /// Computes the metrics of the run in `log`, which must have the columns
@@ -209,14 +200,9 @@ fn torque_columns(log: &LogBuffer) -> Vec<&[f64]> {
 pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error> {
     let w = config.steady_state_window;
     if !(w.is_finite() && w >= 0.0) {
-        return Err(Error::Config(format!(
-            "steady-state window must be finite and >= 0, got {w}"
-        )));
+        return Err(Error::Config(format!("steady-state window must be finite and >= 0, got {w}")));
     }
-    for (name, b) in [
-        ("position bound", config.position_bound),
-        ("torque bound", config.torque_bound),
-    ] {
+    for (name, b) in [("position bound", config.position_bound), ("torque bound", config.torque_bound)] {
         if b.is_nan() || b <= 0.0 {
             return Err(Error::Config(format!("{name} must be > 0, got {b}")));
         }
@@ -227,16 +213,8 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
     }
     let t = log.require("t")?;
     let p = [log.require("x")?, log.require("y")?, log.require("z")?];
-    let pd = [
-        log.require("x_des")?,
-        log.require("y_des")?,
-        log.require("z_des")?,
-    ];
-    let eo = [
-        log.require("eo_x")?,
-        log.require("eo_y")?,
-        log.require("eo_z")?,
-    ];
+    let pd = [log.require("x_des")?, log.require("y_des")?, log.require("z_des")?];
+    let eo = [log.require("eo_x")?, log.require("eo_y")?, log.require("eo_z")?];
     let taus = torque_columns(log);
 
     let t_first = t[0];
@@ -244,18 +222,11 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
     // First sample of the steady-state window; the last sample is always in.
     let ss_start = if t_last.is_finite() {
         let t0 = t_last - w;
-        t.iter()
-            .position(|&ti| ti >= t0)
-            .unwrap_or(n - 1)
-            .min(n - 1)
+        t.iter().position(|&ti| ti >= t0).unwrap_or(n - 1).min(n - 1)
     } else {
         n - 1
     };
-    let window_used = if t_last.is_finite() && t[ss_start].is_finite() {
-        t_last - t[ss_start]
-    } else {
-        f64::NAN
-    };
+    let window_used = if t_last.is_finite() && t[ss_start].is_finite() { t_last - t[ss_start] } else { f64::NAN };
 
     let ep0 = |i: usize| pd[0][i] - p[0][i];
     let ep1 = |i: usize| pd[1][i] - p[1][i];
@@ -267,11 +238,8 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
     let orientation_error = vector_stats(n, ss_start, [&eo0, &eo1, &eo2]);
 
     let max_abs_torque: Vec<f64> = taus.iter().map(|c| max_abs(c.iter().copied())).collect();
-    let max_abs_torque_overall = if max_abs_torque.iter().any(|v| v.is_nan()) {
-        f64::NAN
-    } else {
-        max_abs_torque.iter().copied().fold(0.0, f64::max)
-    };
+    let max_abs_torque_overall =
+        if max_abs_torque.iter().any(|v| v.is_nan()) { f64::NAN } else { max_abs_torque.iter().copied().fold(0.0, f64::max) };
 
     let divergence_reason = divergence(log, t, p, &taus, config);
 
@@ -290,17 +258,8 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
 }
 
 /// The first reason the run counts as diverged, if any.
-fn divergence(
-    log: &LogBuffer,
-    t: &[f64],
-    p: [&[f64]; 3],
-    taus: &[&[f64]],
-    config: &MetricsConfig,
-) -> Option<String> {
-    let at = |i: usize| {
-        t.get(i)
-            .map_or_else(String::new, |ti| format!(" at step {i} (t = {ti} s)"))
-    };
+fn divergence(log: &LogBuffer, t: &[f64], p: [&[f64]; 3], taus: &[&[f64]], config: &MetricsConfig) -> Option<String> {
+    let at = |i: usize| t.get(i).map_or_else(String::new, |ti| format!(" at step {i} (t = {ti} s)"));
     // Earliest non-finite value over all columns.
     let mut first_bad: Option<(usize, &str)> = None;
     for (c, name) in log.header().iter().enumerate() {
@@ -316,14 +275,8 @@ fn divergence(
     if let Some((i, name)) = first_bad {
         return Some(format!("non-finite value in column `{name}`{}", at(i)));
     }
-    if let Some(i) = (0..t.len()).find(|&i| {
-        (p[0][i] * p[0][i] + p[1][i] * p[1][i] + p[2][i] * p[2][i]).sqrt() > config.position_bound
-    }) {
-        return Some(format!(
-            "end-effector position beyond {} m{}",
-            config.position_bound,
-            at(i)
-        ));
+    if let Some(i) = (0..t.len()).find(|&i| (p[0][i] * p[0][i] + p[1][i] * p[1][i] + p[2][i] * p[2][i]).sqrt() > config.position_bound) {
+        return Some(format!("end-effector position beyond {} m{}", config.position_bound, at(i)));
     }
     let mut first_tau: Option<(usize, usize)> = None;
     for (j, col) in taus.iter().enumerate() {
@@ -344,29 +297,21 @@ pub fn compute_default(log: &LogBuffer) -> Result<Metrics, Error> {
 impl Metrics {
     /// Pretty-printed JSON (non-finite numbers become `null`).
     pub fn to_json_pretty(&self) -> Result<String, Error> {
-        serde_json::to_string_pretty(self)
-            .map_err(|e| Error::InvalidInput(format!("metrics could not be serialized: {e}")))
+        serde_json::to_string_pretty(self).map_err(|e| Error::InvalidInput(format!("metrics could not be serialized: {e}")))
     }
 
     /// Writes the metrics as pretty JSON to `path` (created or truncated).
     pub fn save_json(&self, path: &Path) -> Result<(), Error> {
         let mut text = self.to_json_pretty()?;
         text.push('\n');
-        std::fs::write(path, text).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_path_buf(), source })
     }
 
     /// Reads metrics written by [`save_json`](Self::save_json); `null`
     /// numbers come back as NaN.
     pub fn load_json(path: &Path) -> Result<Self, Error> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        serde_json::from_str(&text)
-            .map_err(|e| Error::InvalidInput(format!("{}: {e}", path.display())))
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        serde_json::from_str(&text).map_err(|e| Error::InvalidInput(format!("{}: {e}", path.display())))
     }
 }
 
@@ -393,10 +338,7 @@ mod tests {
     }
 
     fn idx(name: &str) -> usize {
-        lab_log_header(6)
-            .iter()
-            .position(|n| n == name)
-            .expect("column")
+        lab_log_header(6).iter().position(|n| n == name).expect("column")
     }
 
     #[test]
@@ -421,11 +363,7 @@ mod tests {
         assert!((s.rms - 0.1 / 2f64.sqrt()).abs() < 1e-12, "{}", s.rms);
         assert!((s.max_abs - 0.1).abs() < 1e-9);
         // Mean |0.1 sin| over the last 0.5 s (half a period) = 0.2/π.
-        assert!(
-            (s.steady_state - 0.2 / PI).abs() < 2e-4,
-            "{}",
-            s.steady_state
-        );
+        assert!((s.steady_state - 0.2 / PI).abs() < 2e-4, "{}", s.steady_state);
         let y = m.position_error.y;
         assert!((y.rms - 0.03).abs() < 1e-12);
         assert!((y.max_abs - 0.03).abs() < 1e-12);
@@ -454,33 +392,15 @@ mod tests {
         });
         let m = compute_default(&log).expect("metrics");
         assert!((m.position_error.x.steady_state - 0.01).abs() < 1e-12);
-        let cfg = MetricsConfig {
-            steady_state_window: 1.0,
-            ..MetricsConfig::default()
-        };
+        let cfg = MetricsConfig { steady_state_window: 1.0, ..MetricsConfig::default() };
         let m = compute(&log, &cfg).expect("metrics");
         // Window [1.0, 2.0]: 500 samples of 1 and 501 of 0.01.
         let expected = (500.0 * 1.0 + 501.0 * 0.01) / 1001.0;
         assert!((m.position_error.x.steady_state - expected).abs() < 1e-12);
         // Zero window: last sample only; huge window: everything.
-        let cfg0 = MetricsConfig {
-            steady_state_window: 0.0,
-            ..MetricsConfig::default()
-        };
-        assert!(
-            (compute(&log, &cfg0)
-                .expect("m")
-                .position_error
-                .x
-                .steady_state
-                - 0.01)
-                .abs()
-                < 1e-15
-        );
-        let bad = MetricsConfig {
-            steady_state_window: -1.0,
-            ..MetricsConfig::default()
-        };
+        let cfg0 = MetricsConfig { steady_state_window: 0.0, ..MetricsConfig::default() };
+        assert!((compute(&log, &cfg0).expect("m").position_error.x.steady_state - 0.01).abs() < 1e-15);
+        let bad = MetricsConfig { steady_state_window: -1.0, ..MetricsConfig::default() };
         assert!(matches!(compute(&log, &bad), Err(Error::Config(_))));
     }
 
@@ -555,9 +475,7 @@ mod tests {
         assert_eq!(m.duration, 0.0);
         assert_eq!(m.position_error.x.steady_state, 0.0);
         // A position-only log without torques.
-        let header = [
-            "t", "x", "y", "z", "x_des", "y_des", "z_des", "eo_x", "eo_y", "eo_z",
-        ];
+        let header = ["t", "x", "y", "z", "x_des", "y_des", "z_des", "eo_x", "eo_y", "eo_z"];
         let mut log = LogBuffer::new(&header).expect("header");
         log.push_row(&[0.0; 10]).expect("row");
         let m = compute_default(&log).expect("metrics");

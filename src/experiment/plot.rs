@@ -63,10 +63,7 @@ static FONT: OnceLock<Option<PathBuf>> = OnceLock::new();
 pub fn font_path() -> Option<&'static Path> {
     FONT.get_or_init(|| {
         let from_env = std::env::var_os(FONT_ENV).map(PathBuf::from);
-        from_env
-            .into_iter()
-            .chain(FONT_CANDIDATES.iter().map(PathBuf::from))
-            .find(|p| register(p))
+        from_env.into_iter().chain(FONT_CANDIDATES.iter().map(PathBuf::from)).find(|p| register(p))
     })
     .as_deref()
 }
@@ -94,11 +91,8 @@ pub struct PlotOutcome {
 impl PlotOutcome {
     /// A warning for the user when the figure has no text.
     pub fn warning(&self) -> Option<String> {
-        (!self.text).then(|| {
-            format!(
-                "no TrueType font found (set {FONT_ENV} or install fonts-dejavu-core): plots are written without text"
-            )
-        })
+        (!self.text)
+            .then(|| format!("no TrueType font found (set {FONT_ENV} or install fonts-dejavu-core): plots are written without text"))
     }
 }
 
@@ -127,11 +121,7 @@ pub struct Trace<'a> {
 impl<'a> Trace<'a> {
     /// A trace of `values` labelled `label`.
     pub fn new(label: impl Into<String>, values: &'a [f64], style: TraceStyle) -> Self {
-        Self {
-            label: label.into(),
-            values,
-            style,
-        }
+        Self { label: label.into(), values, style }
     }
 }
 
@@ -169,11 +159,7 @@ impl Figure<'_> {
     pub fn suggested_size(&self) -> (u32, u32) {
         let cols = self.columns.max(1) as u32;
         let rows = self.rows().max(1) as u32;
-        let width = if cols == 1 {
-            1200
-        } else {
-            (720 * cols).min(2400)
-        };
+        let width = if cols == 1 { 1200 } else { (720 * cols).min(2400) };
         let height = 90 + 270 * rows;
         (width, height.min(MAX_SIDE))
     }
@@ -230,19 +216,10 @@ pub fn xyz_figure<'a>(
                 traces.push(Trace::new("desired", d[k], TraceStyle::Desired));
             }
             traces.push(Trace::new("actual", actual[k], TraceStyle::Actual));
-            Panel {
-                ylabel: with_unit(axis_names[k], unit),
-                traces,
-            }
+            Panel { ylabel: with_unit(axis_names[k], unit), traces }
         })
         .collect();
-    Figure {
-        title: title.to_string(),
-        xlabel: "time [s]".to_string(),
-        time,
-        panels,
-        columns: 1,
-    }
+    Figure { title: title.to_string(), xlabel: "time [s]".to_string(), time, panels, columns: 1 }
 }
 
 /// A figure of a per-joint quantity (positions, torques...): one panel per
@@ -266,19 +243,10 @@ pub fn joint_figure<'a>(
                 traces.push(Trace::new("desired", d, TraceStyle::Desired));
             }
             traces.push(Trace::new("actual", a, TraceStyle::Actual));
-            Panel {
-                ylabel: with_unit(&format!("{symbol}{}", i + 1), unit),
-                traces,
-            }
+            Panel { ylabel: with_unit(&format!("{symbol}{}", i + 1), unit), traces }
         })
         .collect();
-    Figure {
-        title: title.to_string(),
-        xlabel: "time [s]".to_string(),
-        time,
-        panels,
-        columns: columns.max(1),
-    }
+    Figure { title: title.to_string(), xlabel: "time [s]".to_string(), time, panels, columns: columns.max(1) }
 }
 
 fn with_unit(name: &str, unit: &str) -> String {
@@ -291,21 +259,13 @@ fn with_unit(name: &str, unit: &str) -> String {
 
 fn validate(fig: &Figure, (w, h): (u32, u32)) -> Result<(), Error> {
     if !(MIN_SIDE..=MAX_SIDE).contains(&w) || !(MIN_SIDE..=MAX_SIDE).contains(&h) {
-        return Err(Error::InvalidInput(format!(
-            "figure size {w}x{h} outside {MIN_SIDE}..={MAX_SIDE} pixels per side"
-        )));
+        return Err(Error::InvalidInput(format!("figure size {w}x{h} outside {MIN_SIDE}..={MAX_SIDE} pixels per side")));
     }
     if fig.columns == 0 {
-        return Err(Error::InvalidInput(format!(
-            "figure `{}` has 0 columns",
-            fig.title
-        )));
+        return Err(Error::InvalidInput(format!("figure `{}` has 0 columns", fig.title)));
     }
     if fig.panels.is_empty() {
-        return Err(Error::InvalidInput(format!(
-            "figure `{}` has no panels",
-            fig.title
-        )));
+        return Err(Error::InvalidInput(format!("figure `{}` has no panels", fig.title)));
     }
     for p in &fig.panels {
         for t in &p.traces {
@@ -344,10 +304,7 @@ const MIN_PLOT: u32 = 16;
 pub fn save_png(fig: &Figure, path: &Path, size: (u32, u32)) -> Result<PlotOutcome, Error> {
     validate(fig, size)?;
     let text = font_path().is_some();
-    let io = |e: String| Error::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e),
-    };
+    let io = |e: String| Error::Io { path: path.to_path_buf(), source: std::io::Error::other(e) };
     let root = BitMapBackend::new(path, size).into_drawing_area();
     draw_figure(fig, &root, text).map_err(|e| io(e.to_string()))?;
     root.present().map_err(|e| io(e.to_string()))?;
@@ -366,14 +323,11 @@ fn render_rgb_with(fig: &Figure, size: (u32, u32), text: bool) -> Result<Vec<u8>
     validate(fig, size)?;
     let mut buf = vec![0u8; size.0 as usize * size.1 as usize * 3];
     {
-        let backend =
-            BitMapBackend::<plotters::backend::RGBPixel>::with_buffer_and_format(&mut buf, size)
-                .map_err(|e| Error::InvalidInput(format!("bitmap buffer: {e}")))?;
+        let backend = BitMapBackend::<plotters::backend::RGBPixel>::with_buffer_and_format(&mut buf, size)
+            .map_err(|e| Error::InvalidInput(format!("bitmap buffer: {e}")))?;
         let root = backend.into_drawing_area();
-        draw_figure(fig, &root, text)
-            .map_err(|e| Error::InvalidInput(format!("drawing failed: {e}")))?;
-        root.present()
-            .map_err(|e| Error::InvalidInput(format!("drawing failed: {e}")))?;
+        draw_figure(fig, &root, text).map_err(|e| Error::InvalidInput(format!("drawing failed: {e}")))?;
+        root.present().map_err(|e| Error::InvalidInput(format!("drawing failed: {e}")))?;
     }
     Ok(buf)
 }
@@ -423,13 +377,10 @@ fn shared_legend<'f>(fig: &'f Figure) -> Option<&'f [Trace<'f>]> {
     if first.is_empty() {
         return None;
     }
-    let same = fig.panels.iter().all(|p| {
-        p.traces.len() == first.len()
-            && p.traces
-                .iter()
-                .zip(first)
-                .all(|(a, b)| a.label == b.label && a.style == b.style)
-    });
+    let same = fig
+        .panels
+        .iter()
+        .all(|p| p.traces.len() == first.len() && p.traces.iter().zip(first).all(|(a, b)| a.label == b.label && a.style == b.style));
     // A single entry needs no legend: the y label names the signal.
     (same && first.len() > 1).then_some(first.as_slice())
 }
@@ -481,19 +432,11 @@ fn tick_label(v: f64, lo: f64, hi: f64) -> String {
         return "0".to_string();
     }
     if !(1e-3..1e5).contains(&mag) {
-        let digits = if step > 0.0 {
-            ((mag / step).log10().ceil() as i32).clamp(0, 8) as usize
-        } else {
-            2
-        };
+        let digits = if step > 0.0 { ((mag / step).log10().ceil() as i32).clamp(0, 8) as usize } else { 2 };
         let s = format!("{:.*e}", digits, v);
         return trim_exp(&s);
     }
-    let decimals = if step > 0.0 {
-        (-step.log10()).ceil().clamp(0.0, 12.0) as usize
-    } else {
-        3
-    };
+    let decimals = if step > 0.0 { (-step.log10()).ceil().clamp(0.0, 12.0) as usize } else { 3 };
     trim_zeros(format!("{v:.decimals$}"))
 }
 
@@ -532,16 +475,8 @@ fn stroke_of(style: TraceStyle, line: u32) -> Stroke {
     match style {
         // The desired trace is wider, so that it still shows as a dashed
         // fringe where the actual trace covers it exactly.
-        TraceStyle::Desired => Stroke {
-            color,
-            width: line + 2,
-            dash: Some((6.0 * line as f64, 3.5 * line as f64)),
-        },
-        _ => Stroke {
-            color,
-            width: line,
-            dash: None,
-        },
+        TraceStyle::Desired => Stroke { color, width: line + 2, dash: Some((6.0 * line as f64, 3.5 * line as f64)) },
+        _ => Stroke { color, width: line, dash: None },
     }
 }
 
@@ -590,11 +525,7 @@ impl ColumnReducer {
     fn finish(&mut self, out: &mut Vec<(i32, i32)>) {
         if let Some((x, entry, lo, hi, last)) = self.current.take() {
             // Visit the extreme nearer to the entry first.
-            let (a, b) = if (entry - lo).abs() <= (entry - hi).abs() {
-                (lo, hi)
-            } else {
-                (hi, lo)
-            };
+            let (a, b) = if (entry - lo).abs() <= (entry - hi).abs() { (lo, hi) } else { (hi, lo) };
             for y in [entry, a, b, last] {
                 if out.last() != Some(&(x, y)) {
                     out.push((x, y));
@@ -616,10 +547,7 @@ fn dash_path(path: &[(i32, i32)], dash: f64, gap: f64, out: &mut Vec<Vec<(i32, i
     let mut current = vec![first];
     let round = |x: f64, y: f64| (x.round() as i32, y.round() as i32);
     for w in path.windows(2) {
-        let (a, b) = (
-            (w[0].0 as f64, w[0].1 as f64),
-            (w[1].0 as f64, w[1].1 as f64),
-        );
+        let (a, b) = ((w[0].0 as f64, w[0].1 as f64), (w[1].0 as f64, w[1].1 as f64));
         let len = (b.0 - a.0).hypot(b.1 - a.1);
         let mut s = 0.0;
         while len - s > left {
@@ -682,8 +610,7 @@ fn stroke_path<DB: DrawingBackend>(
                 if corner && (dx == lo || dx == hi) && (dy == lo || dy == hi) {
                     continue;
                 }
-                let shifted: Vec<(i32, i32)> =
-                    piece.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
+                let shifted: Vec<(i32, i32)> = piece.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
                 area.draw(&PathElement::new(shifted, style))?;
             }
         }
@@ -703,15 +630,8 @@ fn draw_figure<DB: DrawingBackend>(
     let (header, body) = root.split_vertically(m.header + m.legend_row);
     let shared = shared_legend(fig);
     if text {
-        let title_style = ("sans-serif", m.title_font)
-            .into_font()
-            .color(&BLACK)
-            .pos(Pos::new(HPos::Center, VPos::Center));
-        header.draw_text(
-            &fig.title,
-            &title_style,
-            ((size.0 / 2) as i32, (m.header / 2) as i32),
-        )?;
+        let title_style = ("sans-serif", m.title_font).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Center));
+        header.draw_text(&fig.title, &title_style, ((size.0 / 2) as i32, (m.header / 2) as i32))?;
         if let Some(entries) = shared {
             draw_legend_row(&header, entries, &m, size.0)?;
         }
@@ -725,16 +645,7 @@ fn draw_figure<DB: DrawingBackend>(
         let row = i / cols;
         // The bottom panel of each column carries the time-axis label.
         let bottom = row + 1 == rows || i + cols >= fig.panels.len();
-        draw_panel(
-            fig,
-            panel,
-            cell,
-            (t0, t1),
-            bottom,
-            shared.is_none(),
-            &m,
-            text,
-        )?;
+        draw_panel(fig, panel, cell, (t0, t1), bottom, shared.is_none(), &m, text)?;
     }
     Ok(())
 }
@@ -749,16 +660,8 @@ fn draw_legend_row<DB: DrawingBackend>(
     let sample = (m.label_font * 2.2) as i32;
     let gap = (m.label_font * 0.5) as i32;
     let spacing = (m.label_font * 1.6) as i32;
-    let widths: Vec<i32> = entries
-        .iter()
-        .map(|e| {
-            header
-                .estimate_text_size(&e.label, &font)
-                .map_or(0, |(w, _)| w as i32)
-        })
-        .collect();
-    let total: i32 =
-        widths.iter().map(|w| sample + gap + w).sum::<i32>() + spacing * (entries.len() as i32 - 1);
+    let widths: Vec<i32> = entries.iter().map(|e| header.estimate_text_size(&e.label, &font).map_or(0, |(w, _)| w as i32)).collect();
+    let total: i32 = widths.iter().map(|w| sample + gap + w).sum::<i32>() + spacing * (entries.len() as i32 - 1);
     let mut x = (width as i32 - total) / 2;
     let y = (m.header + m.legend_row / 2) as i32;
     let style = font.pos(Pos::new(HPos::Left, VPos::Center));
@@ -782,23 +685,13 @@ fn draw_panel<DB: DrawingBackend>(
     text: bool,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     // A legend strip right of the plot when the panels differ.
-    let legend_entries: Vec<&Trace> = panel
-        .traces
-        .iter()
-        .filter(|t| !t.label.is_empty())
-        .collect();
+    let legend_entries: Vec<&Trace> = panel.traces.iter().filter(|t| !t.label.is_empty()).collect();
     let legend_font = ("sans-serif", m.tick_font).into_font().color(&BLACK);
     let sample = (m.tick_font * 2.2) as i32;
     let gap = (m.tick_font * 0.7) as i32;
     let (plot_area, legend_area) = if text && own_legend && legend_entries.len() > 1 {
-        let text_w = legend_entries
-            .iter()
-            .map(|t| {
-                cell.estimate_text_size(&t.label, &legend_font)
-                    .map_or(0, |(w, _)| w as i32)
-            })
-            .max()
-            .unwrap_or(0);
+        let text_w =
+            legend_entries.iter().map(|t| cell.estimate_text_size(&t.label, &legend_font).map_or(0, |(w, _)| w as i32)).max().unwrap_or(0);
         let strip = (sample + gap + text_w + 2 * gap).max(0) as u32;
         let (w, _) = cell.dim_in_pixel();
         if strip < w / 2 {
@@ -811,20 +704,14 @@ fn draw_panel<DB: DrawingBackend>(
         (cell.clone(), None)
     };
 
-    let (y0, y1) = padded_range(finite_range(
-        panel.traces.iter().flat_map(|t| t.values.iter().copied()),
-    ));
+    let (y0, y1) = padded_range(finite_range(panel.traces.iter().flat_map(|t| t.values.iter().copied())));
     let margin = m.margin;
     let mut chart = ChartBuilder::on(&plot_area)
         .margin_top(margin)
         .margin_bottom(margin / 2)
         .margin_left(margin / 2)
         .margin_right(margin * 2)
-        .x_label_area_size(if bottom {
-            m.x_label_area_bottom
-        } else {
-            m.x_label_area
-        })
+        .x_label_area_size(if bottom { m.x_label_area_bottom } else { m.x_label_area })
         .y_label_area_size(m.y_label_area)
         .build_cartesian_2d(t0..t1, y0..y1)?;
 
@@ -910,8 +797,7 @@ mod tests {
     use std::f64::consts::PI;
 
     fn temp_dir(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("tsc_plot_test_{}_{}", name, std::process::id()));
+        let dir = std::env::temp_dir().join(format!("tsc_plot_test_{}_{}", name, std::process::id()));
         std::fs::create_dir_all(&dir).expect("create temp dir");
         dir
     }
@@ -947,20 +833,13 @@ mod tests {
     }
 
     /// Count of pixels within `tol` of `color` in rows `y0..y1`.
-    fn count_color(
-        buf: &[u8],
-        (w, _h): (u32, u32),
-        rows: std::ops::Range<u32>,
-        c: RGBColor,
-        tol: i32,
-    ) -> usize {
+    fn count_color(buf: &[u8], (w, _h): (u32, u32), rows: std::ops::Range<u32>, c: RGBColor, tol: i32) -> usize {
         let mut n = 0;
         for y in rows {
             for x in 0..w {
                 let i = (y * w + x) as usize * 3;
-                let d = (buf[i] as i32 - c.0 as i32).abs()
-                    + (buf[i + 1] as i32 - c.1 as i32).abs()
-                    + (buf[i + 2] as i32 - c.2 as i32).abs();
+                let d =
+                    (buf[i] as i32 - c.0 as i32).abs() + (buf[i + 1] as i32 - c.1 as i32).abs() + (buf[i + 2] as i32 - c.2 as i32).abs();
                 if d <= tol {
                     n += 1;
                 }
@@ -981,24 +860,14 @@ mod tests {
     #[test]
     fn writes_a_png_with_the_right_size() {
         let s = signals(2000);
-        let fig = xyz_figure(
-            "End-effector position",
-            "m",
-            &s.t,
-            [&s.a[0], &s.a[1], &s.a[2]],
-            Some([&s.d[0], &s.d[1], &s.d[2]]),
-            ["x", "y", "z"],
-        );
+        let fig =
+            xyz_figure("End-effector position", "m", &s.t, [&s.a[0], &s.a[1], &s.a[2]], Some([&s.d[0], &s.d[1], &s.d[2]]), ["x", "y", "z"]);
         let dir = temp_dir("png");
         let path = dir.join("position.png");
         let outcome = save_png(&fig, &path, (1000, 760)).expect("save");
         let bytes = std::fs::read(&path).expect("read png");
         assert_eq!(png_dims(&bytes), (1000, 760));
-        assert!(
-            bytes.len() > 10_000,
-            "PNG suspiciously small: {} bytes",
-            bytes.len()
-        );
+        assert!(bytes.len() > 10_000, "PNG suspiciously small: {} bytes", bytes.len());
         if !outcome.text {
             assert!(outcome.warning().is_some());
         }
@@ -1008,14 +877,7 @@ mod tests {
     #[test]
     fn every_panel_shows_actual_and_desired() {
         let s = signals(3000);
-        let fig = xyz_figure(
-            "Position",
-            "m",
-            &s.t,
-            [&s.a[0], &s.a[1], &s.a[2]],
-            Some([&s.d[0], &s.d[1], &s.d[2]]),
-            ["x", "y", "z"],
-        );
+        let fig = xyz_figure("Position", "m", &s.t, [&s.a[0], &s.a[1], &s.a[2]], Some([&s.d[0], &s.d[1], &s.d[2]]), ["x", "y", "z"]);
         let size = (900, 700);
         for text in [true, false] {
             if text && font_path().is_none() {
@@ -1025,10 +887,7 @@ mod tests {
             for band in bands(&fig, size, text) {
                 let blue = count_color(&buf, size, band.clone(), ACTUAL_COLOR, 30);
                 let red = count_color(&buf, size, band.clone(), DESIRED_COLOR, 30);
-                assert!(
-                    blue > 500,
-                    "text={text} band {band:?}: {blue} actual pixels"
-                );
+                assert!(blue > 500, "text={text} band {band:?}: {blue} actual pixels");
                 assert!(red > 100, "text={text} band {band:?}: {red} desired pixels");
             }
         }
@@ -1053,25 +912,13 @@ mod tests {
             xlabel: "time [s]".into(),
             time: &t,
             panels: vec![
-                Panel {
-                    ylabel: "constant".into(),
-                    traces: vec![Trace::new("c", &constant, TraceStyle::Actual)],
-                },
-                Panel {
-                    ylabel: "zero".into(),
-                    traces: vec![Trace::new("z", &zeros, TraceStyle::Actual)],
-                },
+                Panel { ylabel: "constant".into(), traces: vec![Trace::new("c", &constant, TraceStyle::Actual)] },
+                Panel { ylabel: "zero".into(), traces: vec![Trace::new("z", &zeros, TraceStyle::Actual)] },
                 Panel {
                     ylabel: "holes".into(),
-                    traces: vec![
-                        Trace::new("h", &holes, TraceStyle::Actual),
-                        Trace::new("nan", &all_nan, TraceStyle::Other(3)),
-                    ],
+                    traces: vec![Trace::new("h", &holes, TraceStyle::Actual), Trace::new("nan", &all_nan, TraceStyle::Other(3))],
                 },
-                Panel {
-                    ylabel: "all NaN".into(),
-                    traces: vec![Trace::new("n", &all_nan, TraceStyle::Actual)],
-                },
+                Panel { ylabel: "all NaN".into(), traces: vec![Trace::new("n", &all_nan, TraceStyle::Actual)] },
             ],
             columns: 1,
         };
@@ -1079,48 +926,25 @@ mod tests {
         let buf = render_rgb_with(&fig, size, font_path().is_some()).expect("render");
         let b = bands(&fig, size, font_path().is_some());
         for band in &b[..3] {
-            assert!(
-                count_color(&buf, size, band.clone(), ACTUAL_COLOR, 30) > 300,
-                "{band:?}"
-            );
+            assert!(count_color(&buf, size, band.clone(), ACTUAL_COLOR, 30) > 300, "{band:?}");
         }
         assert_eq!(count_color(&buf, size, b[3].clone(), ACTUAL_COLOR, 30), 0);
 
         // Empty time axis.
         let empty: [f64; 0] = [];
-        let fig = xyz_figure(
-            "empty",
-            "m",
-            &empty,
-            [&empty, &empty, &empty],
-            None,
-            ["x", "y", "z"],
-        );
+        let fig = xyz_figure("empty", "m", &empty, [&empty, &empty, &empty], None, ["x", "y", "z"]);
         render_rgb_with(&fig, (400, 400), false).expect("empty figure renders");
     }
 
     #[test]
     fn tiny_sizes_and_extreme_values_do_not_panic() {
-        let t: Vec<f64> = (0..200)
-            .map(|i| if i == 7 { f64::NAN } else { i as f64 })
-            .collect();
-        let huge: Vec<f64> = (0..200)
-            .map(|i| if i % 2 == 0 { 1e300 } else { -1e300 })
-            .collect();
+        let t: Vec<f64> = (0..200).map(|i| if i == 7 { f64::NAN } else { i as f64 }).collect();
+        let huge: Vec<f64> = (0..200).map(|i| if i % 2 == 0 { 1e300 } else { -1e300 }).collect();
         let tiny: Vec<f64> = (0..200).map(|i| i as f64 * 1e-300).collect();
-        let max: Vec<f64> = (0..200)
-            .map(|i| if i % 2 == 0 { f64::MAX } else { f64::MIN })
-            .collect();
+        let max: Vec<f64> = (0..200).map(|i| if i % 2 == 0 { f64::MAX } else { f64::MIN }).collect();
         let refs: Vec<&[f64]> = vec![&huge, &tiny, &max, &huge, &tiny, &max];
         let fig = joint_figure("extremes", "v", "", &t, &refs, Some(&refs[..]), 2);
-        let sizes = [
-            (64, 64),
-            (64, 3000),
-            (3000, 64),
-            (200, 150),
-            (300, 400),
-            (1200, 900),
-        ];
+        let sizes = [(64, 64), (64, 3000), (3000, 64), (200, 150), (300, 400), (1200, 900)];
         for size in sizes {
             for text in [true, false] {
                 if text && font_path().is_none() {
@@ -1135,11 +959,7 @@ mod tests {
             }
         }
         // One panel fits in a small figure.
-        let one = Figure {
-            panels: fig.panels[..1].to_vec(),
-            columns: 1,
-            ..fig.clone()
-        };
+        let one = Figure { panels: fig.panels[..1].to_vec(), columns: 1, ..fig.clone() };
         render_rgb_with(&one, (240, 160), true).expect("small single panel");
     }
 
@@ -1147,18 +967,8 @@ mod tests {
     fn invalid_figures_are_errors() {
         let t = [0.0, 1.0, 2.0];
         let short = [1.0, 2.0];
-        let fig = xyz_figure(
-            "bad",
-            "m",
-            &t,
-            [&short, &short, &short],
-            None,
-            ["x", "y", "z"],
-        );
-        assert!(matches!(
-            render_rgb(&fig, (400, 400)),
-            Err(Error::InvalidInput(_))
-        ));
+        let fig = xyz_figure("bad", "m", &t, [&short, &short, &short], None, ["x", "y", "z"]);
+        assert!(matches!(render_rgb(&fig, (400, 400)), Err(Error::InvalidInput(_))));
         let ok = [1.0, 2.0, 3.0];
         let mut fig = xyz_figure("ok", "m", &t, [&ok, &ok, &ok], None, ["x", "y", "z"]);
         assert!(render_rgb(&fig, (10, 400)).is_err());
@@ -1169,8 +979,7 @@ mod tests {
         fig.panels.clear();
         assert!(render_rgb(&fig, (400, 400)).is_err());
         let fig = xyz_figure("ok", "m", &t, [&ok, &ok, &ok], None, ["x", "y", "z"]);
-        let err = save_png(&fig, Path::new("/nonexistent/dir/x.png"), (400, 400))
-            .expect_err("unwritable path");
+        let err = save_png(&fig, Path::new("/nonexistent/dir/x.png"), (400, 400)).expect_err("unwritable path");
         assert!(matches!(err, Error::Io { .. }));
     }
 
@@ -1178,13 +987,7 @@ mod tests {
     fn joint_grid_renders_every_joint() {
         let n = 1000;
         let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
-        let q: Vec<Vec<f64>> = (0..6)
-            .map(|j| {
-                t.iter()
-                    .map(|&x| (x * (j + 1) as f64 * 3.0).sin() * 10.0)
-                    .collect()
-            })
-            .collect();
+        let q: Vec<Vec<f64>> = (0..6).map(|j| t.iter().map(|&x| (x * (j + 1) as f64 * 3.0).sin() * 10.0).collect()).collect();
         let refs: Vec<&[f64]> = q.iter().map(|v| v.as_slice()).collect();
         let fig = joint_figure("Joint torques", "τ", "N·m", &t, &refs, None, 2);
         assert_eq!(fig.rows(), 3);
@@ -1200,9 +1003,7 @@ mod tests {
                 for y in top + r * h..top + (r + 1) * h {
                     for x in c * half..(c + 1) * half {
                         let i = (y * size.0 + x) as usize * 3;
-                        if (buf[i], buf[i + 1], buf[i + 2])
-                            == (ACTUAL_COLOR.0, ACTUAL_COLOR.1, ACTUAL_COLOR.2)
-                        {
+                        if (buf[i], buf[i + 1], buf[i + 2]) == (ACTUAL_COLOR.0, ACTUAL_COLOR.1, ACTUAL_COLOR.2) {
                             count += 1;
                         }
                     }
@@ -1233,11 +1034,7 @@ mod tests {
     fn dashes_cover_about_the_dash_fraction() {
         let mut out = Vec::new();
         dash_path(&[(0, 0), (100, 0), (100, 50)], 6.0, 4.0, &mut out);
-        let len: f64 = out
-            .iter()
-            .flat_map(|d| d.windows(2))
-            .map(|w| ((w[1].0 - w[0].0) as f64).hypot((w[1].1 - w[0].1) as f64))
-            .sum();
+        let len: f64 = out.iter().flat_map(|d| d.windows(2)).map(|w| ((w[1].0 - w[0].0) as f64).hypot((w[1].1 - w[0].1) as f64)).sum();
         assert!((len - 90.0).abs() < 8.0, "{len}");
         assert!(out.len() >= 14 && out.len() <= 16, "{}", out.len());
     }

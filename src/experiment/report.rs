@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use super::log::LogBuffer;
 use super::metrics::{compute_default, Metrics};
-use super::runner::RunOutcome;
 use super::plot::{joint_figure, save_png, xyz_figure, Figure, Panel, Trace, TraceStyle};
+use super::runner::RunOutcome;
 use crate::error::{Error, Result};
 
 /// What was written for one exercise.
@@ -61,7 +61,8 @@ pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: b
         plots.push(file.to_string());
         Ok(())
     };
-    let xyz = |p: &str| -> Result<[&[f64]; 3]> { Ok([col(log, &format!("{p}x"))?, col(log, &format!("{p}y"))?, col(log, &format!("{p}z"))?]) };
+    let xyz =
+        |p: &str| -> Result<[&[f64]; 3]> { Ok([col(log, &format!("{p}x"))?, col(log, &format!("{p}y"))?, col(log, &format!("{p}z"))?]) };
     let pos = [col(log, "x")?, col(log, "y")?, col(log, "z")?];
     let pos_des = [col(log, "x_des")?, col(log, "y_des")?, col(log, "z_des")?];
     save(xyz_figure(&format!("{exercise}: ee position"), "m", t, pos, Some(pos_des), ["x", "y", "z"]), "position.png", &mut plots)?;
@@ -86,12 +87,19 @@ pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: b
             1,
             Panel {
                 ylabel: "roll unwrapped [rad]".into(),
-                traces: vec![Trace::new("desired", rpy_des[0], TraceStyle::Desired), Trace::new("actual", col(log, "roll_unwrapped")?, TraceStyle::Actual)],
+                traces: vec![
+                    Trace::new("desired", rpy_des[0], TraceStyle::Desired),
+                    Trace::new("actual", col(log, "roll_unwrapped")?, TraceStyle::Actual),
+                ],
             },
         );
         save(fig, "euler.png", &mut plots)?;
         let eo = [col(log, "eo_x")?, col(log, "eo_y")?, col(log, "eo_z")?];
-        save(xyz_figure(&format!("{exercise}: orientation error (world)"), "rad", t, eo, None, ["eo_x", "eo_y", "eo_z"]), "orientation_error.png", &mut plots)?;
+        save(
+            xyz_figure(&format!("{exercise}: orientation error (world)"), "rad", t, eo, None, ["eo_x", "eo_y", "eo_z"]),
+            "orientation_error.png",
+            &mut plots,
+        )?;
     }
     Ok(Report { exercise: exercise.to_string(), title: title.to_string(), dir: dir.to_path_buf(), plots, metrics, warning })
 }

@@ -174,11 +174,7 @@ impl Experiment {
         let n = self.session.model.nv;
         let rpy = rot2eul(&s.R);
         let six_d = self.session.config.controller.kind.is_6d();
-        let (rpy_des, eo) = if six_d {
-            (r.orientation.rpy, orientation_error(&s.R, &r.orientation.R))
-        } else {
-            (rpy, Vector3::zeros())
-        };
+        let (rpy_des, eo) = if six_d { (r.orientation.rpy, orientation_error(&s.R, &r.orientation.R)) } else { (rpy, Vector3::zeros()) };
         let unwrapped = self.unwrapper.unwrap(&rpy);
         let row = &mut self.row;
         row[0] = r.t;

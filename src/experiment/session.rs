@@ -68,7 +68,21 @@ impl ControlSession {
         controller.start(&model, &task)?;
         let monitor = JointLimitMonitor::new(&model);
         let n = model.nv;
-        Ok(Self { model, config, task, controller, monitor, position, orientation, target: None, p0, R0, tau: DVector::zeros(n), last: None, ticked: false })
+        Ok(Self {
+            model,
+            config,
+            task,
+            controller,
+            monitor,
+            position,
+            orientation,
+            target: None,
+            p0,
+            R0,
+            tau: DVector::zeros(n),
+            last: None,
+            ticked: false,
+        })
     }
 
     /// The reference at time t (the smooth target, once one was set).

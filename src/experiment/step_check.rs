@@ -130,7 +130,15 @@ pub fn largest_stable(m: f64, k: f64, d: f64, dt: f64) -> (f64, f64) {
 
 /// One (stiffness, damping) pair on one inertia: a warning per gain beyond
 /// its bound.
-fn check_pair(out: &mut Vec<GainWarning>, space: GainSpace, target: &str, m: f64, dt: f64, (kname, k): (&'static str, f64), (dname, d): (&'static str, f64)) {
+fn check_pair(
+    out: &mut Vec<GainWarning>,
+    space: GainSpace,
+    target: &str,
+    m: f64,
+    dt: f64,
+    (kname, k): (&'static str, f64),
+    (dname, d): (&'static str, f64),
+) {
     if step_is_stable(m, k, d, dt) {
         return;
     }

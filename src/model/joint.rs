@@ -120,10 +120,9 @@ impl JointModel {
                 let (s, c) = q.sin_cos();
                 Se3::new(self.axis.rotate_right(&joint_placement.rotation, s, c), joint_placement.translation)
             }
-            JointKind::Prismatic => Se3::new(
-                joint_placement.rotation,
-                joint_placement.translation + joint_placement.rotation * (self.axis.vector() * q),
-            ),
+            JointKind::Prismatic => {
+                Se3::new(joint_placement.rotation, joint_placement.translation + joint_placement.rotation * (self.axis.vector() * q))
+            }
         }
     }
 }

@@ -245,10 +245,7 @@ impl Model {
 
     /// Index of the frame named `name` (a URDF link or joint name).
     pub fn frame_id(&self, name: &str) -> Result<FrameId> {
-        self.frames
-            .iter()
-            .position(|f| f.name == name)
-            .ok_or_else(|| Error::UnknownFrame { name: name.to_string() })
+        self.frames.iter().position(|f| f.name == name).ok_or_else(|| Error::UnknownFrame { name: name.to_string() })
     }
 
     /// Index of the movable joint named `name`.

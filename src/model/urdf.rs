@@ -56,24 +56,15 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
             return Err(Error::DuplicateName { name: name.to_string() });
         }
     }
-    let link_index: HashMap<&str, usize> =
-        robot.links.iter().enumerate().map(|(i, l)| (l.name.as_str(), i)).collect();
+    let link_index: HashMap<&str, usize> = robot.links.iter().enumerate().map(|(i, l)| (l.name.as_str(), i)).collect();
 
     // Parent joint of each link, children joints of each link (file order).
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
     let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (ji, j) in robot.joints.iter().enumerate() {
         match j.joint_type {
-            urdf_rs::JointType::Revolute
-            | urdf_rs::JointType::Continuous
-            | urdf_rs::JointType::Prismatic
-            | urdf_rs::JointType::Fixed => {}
-            ref other => {
-                return Err(Error::UnsupportedJoint {
-                    joint: j.name.clone(),
-                    kind: format!("{other:?}").to_lowercase(),
-                })
-            }
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous | urdf_rs::JointType::Prismatic | urdf_rs::JointType::Fixed => {}
+            ref other => return Err(Error::UnsupportedJoint { joint: j.name.clone(), kind: format!("{other:?}").to_lowercase() }),
         }
         let p = *link_index
             .get(j.parent.link.as_str())
@@ -104,11 +95,7 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         // With every link having at most one parent, zero roots means a cycle.
         if roots.is_empty() {
             if let Some(j) = robot.joints.first() {
-                return Err(Error::KinematicLoop {
-                    link: j.child.link.clone(),
-                    joint: j.name.clone(),
-                    other: j.name.clone(),
-                });
+                return Err(Error::KinematicLoop { link: j.child.link.clone(), joint: j.name.clone(), other: j.name.clone() });
             }
         }
         return Err(Error::Root { found: roots.iter().map(|&l| robot.links[l].name.clone()).collect() });
@@ -127,12 +114,7 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         inertias: vec![Inertia::zero()],
         frames: Vec::new(),
         gravity: Vector3::new(0.0, 0.0, -9.81),
-        limits: Limits {
-            lower: DVector::zeros(0),
-            upper: DVector::zeros(0),
-            velocity: DVector::zeros(0),
-            effort: DVector::zeros(0),
-        },
+        limits: Limits { lower: DVector::zeros(0), upper: DVector::zeros(0), velocity: DVector::zeros(0), effort: DVector::zeros(0) },
         supports: vec![Vec::new()],
         jconst: Vec::new(),
         body: Vec::new(),
@@ -144,12 +126,7 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
     let (mut lower, mut upper, mut vel, mut eff) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
 
     // The root link is the universe body (its inertia does not move).
-    model.frames.push(Frame {
-        name: robot.links[root].name.clone(),
-        parent: 0,
-        placement: Se3::identity(),
-        kind: FrameKind::Body,
-    });
+    model.frames.push(Frame { name: robot.links[root].name.clone(), parent: 0, placement: Se3::identity(), kind: FrameKind::Body });
 
     // Every link must hang from the root: with at most one parent per link,
     // an unreachable link sits on a cycle.
@@ -220,12 +197,7 @@ pub(super) fn build(robot: &urdf_rs::Robot) -> Result<Model> {
         if child_body != 0 {
             model.inertias[child_body] = model.inertias[child_body].add(&inertia.transformed(&jMchild));
         }
-        model.frames.push(Frame {
-            name: robot.links[child].name.clone(),
-            parent: child_body,
-            placement: jMchild,
-            kind: FrameKind::Body,
-        });
+        model.frames.push(Frame { name: robot.links[child].name.clone(), parent: child_body, placement: jMchild, kind: FrameKind::Body });
         for &cj in child_joints[child].iter().rev() {
             stack.push((cj, child_body, jMchild));
         }

@@ -112,22 +112,24 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use super::dynamic_reconfigure::{settings_part, ControllerSettings};
 use super::interactive_marker::TargetHandleServer;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
+use crate::control::Controller;
+use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
+use crate::interface::{
+    ee_markers, keep_locked_joints, ControlEndpoint, Refusals, StaleWatch, StateBounds, StepClock, StepGuard, Tick, MARKER_FRAME,
+};
+use crate::orientation::orientation_error;
 use crate::tcpros_wire::{check_joint_state, check_pose_stamped};
+use crate::Model;
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rosrust_msg::geometry_msgs::{PoseStamped, Vector3Stamped};
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
-use crate::control::Controller;
-use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
-use crate::interface::{ee_markers, keep_locked_joints, ControlEndpoint, Refusals, StaleWatch, StateBounds, StepClock, StepGuard, Tick, MARKER_FRAME};
-use crate::orientation::orientation_error;
-use crate::Model;
 
 const NODE: &str = "controller_node";
 const DEFAULT_EXERCISE: &str = "2.1";
@@ -353,7 +355,8 @@ impl Reconfigurer {
     fn start(model: &Model, locked: &[String], period: f64, out: &mut Outputs) -> Result<(Self, ExperimentConfig), String> {
         let params = private_params()?;
         let node_defaults = [("torque_limits".to_string(), default_torque_limits(&params).to_string())].into();
-        let (mut live, mut config, mut refused) = ControllerSettings::start(NODE, model, DEFAULT_EXERCISE, node_defaults, &settings_part(&params, NODE_OPTIONS))?;
+        let (mut live, mut config, mut refused) =
+            ControllerSettings::start(NODE, model, DEFAULT_EXERCISE, node_defaults, &settings_part(&params, NODE_OPTIONS))?;
         refused.extend(keep_locked_joints(&mut config, locked));
         for r in &refused {
             rosrust::ros_err!("{}: {}", NODE, r);
@@ -493,7 +496,13 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let mut ep = ControlEndpoint::new(session).map_err(|e| e.to_string())?;
     ep.set_bounds(bounds);
     let names = ep.session.model.joint_names().to_vec();
-    rosrust::ros_info!("{}: running {} (exercise {}), state timeout {} s", NODE, ep.session.controller_name(), ep.session.config.exercise, timeout);
+    rosrust::ros_info!(
+        "{}: running {} (exercise {}), state timeout {} s",
+        NODE,
+        ep.session.controller_name(),
+        ep.session.config.exercise,
+        timeout
+    );
     out.status("started", 0.0, &ep.session, "");
 
     // Read in this thread, each message checked before it is decoded.
@@ -525,7 +534,13 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
                     }
                 }
                 Err(e) => {
-                    rosrust::ros_warn_throttle!(1.0, "{}: /joint_states at t = {:.6} s refused, no command sent: {}", NODE, stamp.seconds(), e);
+                    rosrust::ros_warn_throttle!(
+                        1.0,
+                        "{}: /joint_states at t = {:.6} s refused, no command sent: {}",
+                        NODE,
+                        stamp.seconds(),
+                        e
+                    );
                     out.health.states.record(e.kind.as_str(), &e.detail);
                 }
             }
@@ -534,7 +549,12 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             out.health.stale = true;
             out.health.stale_periods = watch.stale_periods;
             ep.restart_on_next_state();
-            rosrust::ros_warn!("{}: no joint state for {} s (t = {:.3} s): stale; the controller restarts from the next state", NODE, timeout, ep.time());
+            rosrust::ros_warn!(
+                "{}: no joint state for {} s (t = {:.3} s): stale; the controller restarts from the next state",
+                NODE,
+                timeout,
+                ep.time()
+            );
             out.status("stale", ep.time(), &ep.session, &format!("no joint state for {timeout} s"));
         }
         while let Some(msg) = targets.try_recv() {
@@ -589,7 +609,8 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     );
     out.status("started", 0.0, &exp.session, "");
 
-    let joint_states = rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
+    let joint_states =
+        rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
     let mut wrench = WrenchInput::new(NODE, max_wrench)?;

@@ -19,12 +19,13 @@ use std::collections::BTreeMap;
 use std::sync::{mpsc, Mutex};
 use std::time::Duration;
 
-use rosrust_msg::dynamic_reconfigure::{
-    BoolParameter, Config, ConfigDescription, DoubleParameter, Group, GroupState, IntParameter, ParamDescription, Reconfigure, ReconfigureRes, StrParameter,
-};
 use crate::experiment::ExperimentConfig;
 use crate::reconfigure::{param_text, ControllerParams, ExternalForce, ParamRead, ParamSpec, ParamSync, ParamValue, ROOT_GROUP};
 use crate::Model;
+use rosrust_msg::dynamic_reconfigure::{
+    BoolParameter, Config, ConfigDescription, DoubleParameter, Group, GroupState, IntParameter, ParamDescription, Reconfigure,
+    ReconfigureRes, StrParameter,
+};
 
 /// How long the service waits for the node's loop to answer.
 const ANSWER_TIMEOUT: Duration = Duration::from_secs(5);
@@ -56,10 +57,17 @@ pub fn values_of(c: &Config) -> Vec<(String, ParamValue)> {
 
 /// The ConfigDescription of `specs`.
 pub fn description_msg(specs: &[ParamSpec]) -> ConfigDescription {
-    let pick = |f: fn(&ParamSpec) -> &ParamValue| -> Vec<(String, ParamValue)> { specs.iter().map(|s| (s.name.clone(), f(s).clone())).collect() };
+    let pick =
+        |f: fn(&ParamSpec) -> &ParamValue| -> Vec<(String, ParamValue)> { specs.iter().map(|s| (s.name.clone(), f(s).clone())).collect() };
     let parameters = specs
         .iter()
-        .map(|s| ParamDescription { name: s.name.clone(), type_: s.kind.as_str().into(), level: 0, description: s.description.clone(), edit_method: s.edit_method() })
+        .map(|s| ParamDescription {
+            name: s.name.clone(),
+            type_: s.kind.as_str().into(),
+            level: 0,
+            description: s.description.clone(),
+            edit_method: s.edit_method(),
+        })
         .collect();
     ConfigDescription {
         groups: vec![Group { name: ROOT_GROUP.into(), type_: String::new(), parameters, parent: 0, id: 0 }],
@@ -98,7 +106,8 @@ impl Server {
     /// service.
     pub fn new(node: &'static str, specs: &[ParamSpec], values: &[(String, ParamValue)]) -> Result<Self, String> {
         let adv = |e: rosrust::error::Error, t: &str| format!("cannot advertise {t}: {e}");
-        let mut descriptions = rosrust::publish::<ConfigDescription>("~parameter_descriptions", 1).map_err(|e| adv(e, "~parameter_descriptions"))?;
+        let mut descriptions =
+            rosrust::publish::<ConfigDescription>("~parameter_descriptions", 1).map_err(|e| adv(e, "~parameter_descriptions"))?;
         descriptions.set_latching(true);
         let mut updates = rosrust::publish::<Config>("~parameter_updates", 10).map_err(|e| adv(e, "~parameter_updates"))?;
         updates.set_latching(true);

@@ -20,13 +20,18 @@
 
 use std::time::Instant;
 
-use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg};
-use rosrust_msg::std_msgs::{ColorRGBA, Header};
-use rosrust_msg::visualization_msgs::{InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, InteractiveMarkerInit, InteractiveMarkerPose, InteractiveMarkerUpdate, Marker};
 use crate::experiment::ControlSession;
 use crate::interface::Refusals;
-use crate::target_handle::{handle_pose, handle_spec, HandleFeedback, HandlePose, Publish, TargetHandle, DEFAULT_POSE_RATE, HANDLE_NAMESPACE};
+use crate::target_handle::{
+    handle_pose, handle_spec, HandleFeedback, HandlePose, Publish, TargetHandle, DEFAULT_POSE_RATE, HANDLE_NAMESPACE,
+};
 use crate::tcpros_wire::check_interactive_marker_feedback;
+use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg};
+use rosrust_msg::std_msgs::{ColorRGBA, Header};
+use rosrust_msg::visualization_msgs::{
+    InteractiveMarker, InteractiveMarkerControl, InteractiveMarkerFeedback, InteractiveMarkerInit, InteractiveMarkerPose,
+    InteractiveMarkerUpdate, Marker,
+};
 
 use super::tcpros::DirectSubscriber;
 
@@ -102,21 +107,30 @@ impl TargetHandleServer {
         init.set_latching(true);
         let update = rosrust::publish(&format!("{ns}/update"), 100).map_err(|e| adv(e, "update"))?;
         let feedback = DirectSubscriber::new(&format!("{ns}/feedback"), check_interactive_marker_feedback)?;
-        let mut server = Self { node, state, marker: marker_msg(&start), server_id: rosrust::name(), init, update, feedback, origin: Instant::now() };
+        let mut server =
+            Self { node, state, marker: marker_msg(&start), server_id: rosrust::name(), init, update, feedback, origin: Instant::now() };
         server.publish_init();
         rosrust::ros_info!("{}: target handle `{}` served on {}/update_full, update, feedback", node, server.marker.name, ns);
         Ok(server)
     }
 
     fn publish_init(&mut self) {
-        let msg = InteractiveMarkerInit { server_id: self.server_id.clone(), seq_num: self.state.seq(), markers: vec![self.marker.clone()] };
+        let msg =
+            InteractiveMarkerInit { server_id: self.server_id.clone(), seq_num: self.state.seq(), markers: vec![self.marker.clone()] };
         if let Err(e) = self.init.send(msg) {
             rosrust::ros_warn_throttle!(5.0, "{}: cannot publish ~{}/update_full: {}", self.node, HANDLE_NAMESPACE, e);
         }
     }
 
     fn publish_update(&mut self, kind: u8, poses: Vec<InteractiveMarkerPose>) {
-        let msg = InteractiveMarkerUpdate { server_id: self.server_id.clone(), seq_num: self.state.seq(), type_: kind, markers: Vec::new(), poses, erases: Vec::new() };
+        let msg = InteractiveMarkerUpdate {
+            server_id: self.server_id.clone(),
+            seq_num: self.state.seq(),
+            type_: kind,
+            markers: Vec::new(),
+            poses,
+            erases: Vec::new(),
+        };
         if let Err(e) = self.update.send(msg) {
             rosrust::ros_warn_throttle!(5.0, "{}: cannot publish ~{}/update: {}", self.node, HANDLE_NAMESPACE, e);
         }
@@ -156,7 +170,11 @@ impl TargetHandleServer {
         let [pose_update, keep_alive] = self.state.poll(now, || handle_pose(session, t));
         if let Some(Publish::Pose(p)) = pose_update {
             self.marker.pose = pose_msg(&p);
-            let pose = InteractiveMarkerPose { header: self.marker.header.clone(), pose: self.marker.pose.clone(), name: self.marker.name.clone() };
+            let pose = InteractiveMarkerPose {
+                header: self.marker.header.clone(),
+                pose: self.marker.pose.clone(),
+                name: self.marker.name.clone(),
+            };
             self.publish_update(InteractiveMarkerUpdate::UPDATE as u8, vec![pose]);
             self.publish_init();
         }

@@ -19,23 +19,23 @@
 #![allow(dead_code)]
 
 pub mod controller_node;
-pub mod sim_node;
 pub mod dynamic_reconfigure;
 pub mod interactive_marker;
+pub mod sim_node;
 pub mod tcpros;
 
 use std::collections::BTreeMap;
 use std::io;
 use std::time::{Duration, Instant};
 
+use crate::interface::{check_wrench, force_arrow, MarkerShape, MarkerSpec, Refusals, MARKER_FRAME};
+use crate::Model;
 use nalgebra::Vector3;
 use rosrust::{Message, RosMsg};
 use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg, Vector3Stamped, WrenchStamped};
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::{ColorRGBA, Header};
 use rosrust_msg::visualization_msgs::{Marker, MarkerArray};
-use crate::interface::{check_wrench, force_arrow, MarkerShape, MarkerSpec, Refusals, MARKER_FRAME};
-use crate::Model;
 
 /// A message published exactly as given. rosrust replaces a header stamp of
 /// zero by "now" (and a zero seq by a counter) when it sends a message with
@@ -332,7 +332,13 @@ pub fn option_f64(params: &BTreeMap<String, Result<String, String>>, name: &str,
 /// A number option that must be finite and > 0 (`~state_timeout`,
 /// `~max_wrench`, ...): a bad value is refused by name (logged, and added
 /// to `refused` for `~status`) and the default used.
-pub fn positive_option(params: &BTreeMap<String, Result<String, String>>, name: &str, default: f64, node: &str, refused: &mut Vec<String>) -> f64 {
+pub fn positive_option(
+    params: &BTreeMap<String, Result<String, String>>,
+    name: &str,
+    default: f64,
+    node: &str,
+    refused: &mut Vec<String>,
+) -> f64 {
     let text = match params.get(name) {
         None => return default,
         Some(Ok(s)) if s.trim().is_empty() => return default,

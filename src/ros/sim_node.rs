@@ -88,13 +88,13 @@ use std::time::{Duration, Instant};
 use super::dynamic_reconfigure::ForceSettings;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
+use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock, StepGuard};
+use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
 use crate::tcpros_wire::check_joint_state;
+use crate::Model;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
-use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock, StepGuard};
-use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
-use crate::Model;
 
 const NODE: &str = "sim_node";
 
@@ -164,7 +164,9 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refu
     let max_wrench = positive("max_wrench", DEFAULT_MAX_WRENCH);
     let status_period = positive("status_period", 1.0);
     let d = StateBounds::DEFAULT;
-    let bounds = StateBounds::new(positive("max_joint_position", d.max_joint_position), positive("max_joint_velocity", d.max_joint_velocity)).unwrap_or(d);
+    let bounds =
+        StateBounds::new(positive("max_joint_position", d.max_joint_position), positive("max_joint_velocity", d.max_joint_velocity))
+            .unwrap_or(d);
     let rtf = option_f64(params, "real_time_factor", 0.0, NODE);
     Options {
         mode,
@@ -455,7 +457,8 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
                             s.state.t
                         );
                         let stamp = s.stamp();
-                        let msg = joint_state(&s.names, stamp, s.state.q.as_slice(), s.state.v.as_slice(), s.sim.applied_torque().as_slice());
+                        let msg =
+                            joint_state(&s.names, stamp, s.state.q.as_slice(), s.state.v.as_slice(), s.sim.applied_torque().as_slice());
                         let _ = s.joint_states.send(Exact(msg));
                         sent = Instant::now();
                     }
@@ -479,7 +482,13 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
     }
     let elapsed = started.elapsed();
     let wall = elapsed.as_secs_f64();
-    rosrust::ros_info!("{}: lockstep: {} steps in {:.3} s of wall clock ({:.0} steps/s)", NODE, s.step, wall, s.step as f64 / wall.max(1e-9));
+    rosrust::ros_info!(
+        "{}: lockstep: {} steps in {:.3} s of wall clock ({:.0} steps/s)",
+        NODE,
+        s.step,
+        wall,
+        s.step as f64 / wall.max(1e-9)
+    );
     Ok(elapsed)
 }
 
@@ -528,7 +537,12 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
         deadline = start + period.mul_f64((s.step - base_step) as f64);
         let now = Instant::now();
         if now > deadline + period * 50 {
-            rosrust::ros_warn_throttle!(5.0, "{}: {:.0} ms behind the wall clock; catching up from now", NODE, (now - deadline).as_secs_f64() * 1e3);
+            rosrust::ros_warn_throttle!(
+                5.0,
+                "{}: {:.0} ms behind the wall clock; catching up from now",
+                NODE,
+                (now - deadline).as_secs_f64() * 1e3
+            );
             start = now;
             base_step = s.step;
         } else {
@@ -557,7 +571,8 @@ fn run() -> Result<(), String> {
     let mut params_refused = Vec::new();
     for (name, value) in &params {
         if !SIM_SETTINGS.contains(&name.as_str()) && !NODE_OPTIONS.contains(&name.as_str()) {
-            let msg = format!("unknown parameter `{name}` ({value:?}) refused (known: {} {})", SIM_SETTINGS.join(" "), NODE_OPTIONS.join(" "));
+            let msg =
+                format!("unknown parameter `{name}` ({value:?}) refused (known: {} {})", SIM_SETTINGS.join(" "), NODE_OPTIONS.join(" "));
             rosrust::ros_err!("{}: {}", NODE, msg);
             params_refused.push(msg);
         }

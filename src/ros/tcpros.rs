@@ -47,8 +47,8 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use rosrust::Message;
 use crate::tcpros_wire::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer, WireError};
+use rosrust::Message;
 
 /// What a message's bytes must pass before they are decoded.
 pub type Check = fn(&[u8]) -> Result<(), WireError>;
@@ -107,10 +107,12 @@ impl<T: Message> DirectSubscriber<T> {
         let master_uri = rosrust::api::resolve::master();
         let caller_id = rosrust::name();
         let caller_api = rosrust::uri();
-        let master = rosrust::api::Master::new(&master_uri, &caller_id, &caller_api).map_err(|e| format!("{topic}: master `{master_uri}`: {e}"))?;
+        let master =
+            rosrust::api::Master::new(&master_uri, &caller_id, &caller_api).map_err(|e| format!("{topic}: master `{master_uri}`: {e}"))?;
         // The first registration here, so that a master that refuses it is
         // an error of the caller rather than a warning of the thread.
-        let first = master.register_subscriber(&topic, &T::msg_type()).map_err(|e| format!("cannot register as a subscriber of {topic}: {e}"))?;
+        let first =
+            master.register_subscriber(&topic, &T::msg_type()).map_err(|e| format!("cannot register as a subscriber of {topic}: {e}"))?;
         let (tx, new_links) = mpsc::channel();
         let connected = Arc::new(Mutex::new(BTreeSet::new()));
         let stop = Arc::new(AtomicBool::new(false));
@@ -334,7 +336,15 @@ fn connect<T: Message>(uri: &str, caller_id: &str, topic: &str) -> Result<TcpStr
             // The standard way still works (say, a host name that resolves
             // differently here).
             Err(e) => {
-                rosrust::ros_warn_throttle!(10.0, "{}: the lane of {} at {}:{} failed ({}); connecting through requestTopic", topic, uri, host, port, e);
+                rosrust::ros_warn_throttle!(
+                    10.0,
+                    "{}: the lane of {} at {}:{} failed ({}); connecting through requestTopic",
+                    topic,
+                    uri,
+                    host,
+                    port,
+                    e
+                );
             }
         }
     }

@@ -6,13 +6,14 @@
 //! refused on its own, naming it, and the others still apply.
 
 use super::{JointImpedance, SimConfig};
-use crate::control::TorqueLimits;
 use crate::cli::parse_vector;
+use crate::control::TorqueLimits;
 use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
 
 /// The settings [`SimSetup::set_value`] knows.
-pub const SIM_SETTINGS: &[&str] = &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd", "lock_joints"];
+pub const SIM_SETTINGS: &[&str] =
+    &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd", "lock_joints"];
 
 /// The simulated arm's start and the gains of its joint impedance.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,7 +42,16 @@ impl Default for SimSetup {
     /// The lab's q0 (0, −1, 1, 0.5, 0, 0.5), `ee_link`, dt = 1 ms, no
     /// force, zero impedance gains (pure torque commands).
     fn default() -> Self {
-        Self { exercise: None, q0: LAB_Q0.to_vec(), frame: "ee_link".into(), sim: SimConfig::default(), kp: Vec::new(), kd: Vec::new(), urdf: None, lock_joints: Vec::new() }
+        Self {
+            exercise: None,
+            q0: LAB_Q0.to_vec(),
+            frame: "ee_link".into(),
+            sim: SimConfig::default(),
+            kp: Vec::new(),
+            kd: Vec::new(),
+            urdf: None,
+            lock_joints: Vec::new(),
+        }
     }
 }
 
@@ -51,7 +61,15 @@ impl SimSetup {
     pub fn new(exercise: Option<&str>) -> Result<Self> {
         let Some(name) = exercise else { return Ok(Self::default()) };
         let cfg = ExperimentConfig::preset(name)?;
-        Ok(Self { exercise: Some(name.to_string()), q0: cfg.q0, frame: cfg.frame, sim: cfg.sim, urdf: cfg.urdf, lock_joints: cfg.lock_joints, ..Self::default() })
+        Ok(Self {
+            exercise: Some(name.to_string()),
+            q0: cfg.q0,
+            frame: cfg.frame,
+            sim: cfg.sim,
+            urdf: cfg.urdf,
+            lock_joints: cfg.lock_joints,
+            ..Self::default()
+        })
     }
 
     /// From settings: `exercise` first (an empty value means none), then
@@ -153,7 +171,8 @@ impl SimSetup {
             self.kd.clear();
         }
         if model.frame_id(&self.frame).is_err() {
-            let fallback = if model.frame_id("ee_link").is_ok() { Some("ee_link".to_string()) } else { model.frames.last().map(|f| f.name.clone()) };
+            let fallback =
+                if model.frame_id("ee_link").is_ok() { Some("ee_link".to_string()) } else { model.frames.last().map(|f| f.name.clone()) };
             if let Some(f) = fallback {
                 out.push(Error::Config(format!("the model has no frame `{}`; the force acts on `{f}`", self.frame)));
                 self.frame = f;
@@ -275,7 +294,10 @@ mod tests {
         let (s, refused) = SimSetup::from_settings([("exercise", yaml.to_str().unwrap())]);
         assert!(refused.is_empty(), "{refused:?}");
         assert_eq!(s.urdf.as_deref(), Some(dir.join("arm.urdf").to_str().unwrap()));
-        assert_eq!((s.lock_joints.clone(), s.frame.as_str(), s.q0.clone()), (vec!["finger1".to_string(), "finger2".to_string()], "tool", vec![0.5, 0.25]));
+        assert_eq!(
+            (s.lock_joints.clone(), s.frame.as_str(), s.q0.clone()),
+            (vec!["finger1".to_string(), "finger2".to_string()], "tool", vec![0.5, 0.25])
+        );
         let (s, refused) = SimSetup::from_settings([("exercise", yaml.to_str().unwrap()), ("lock_joints", " finger2 ,")]);
         assert!(refused.is_empty(), "{refused:?}");
         assert_eq!(s.lock_joints, vec!["finger2".to_string()]);

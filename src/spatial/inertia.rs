@@ -51,11 +51,7 @@ impl Inertia {
     #[inline]
     pub fn transformed(&self, aMb: &Se3) -> Inertia {
         let r = &aMb.rotation;
-        Inertia {
-            mass: self.mass,
-            lever: r * self.lever + aMb.translation,
-            inertia: r * self.inertia * r.transpose(),
-        }
+        Inertia { mass: self.mass, lever: r * self.lever + aMb.translation, inertia: r * self.inertia * r.transpose() }
     }
 
     /// The inertia of the union of two bodies expressed in the same frame.
@@ -67,14 +63,8 @@ impl Inertia {
         let c = (self.lever * self.mass + o.lever * o.mass) / m;
         let d1 = self.lever - c;
         let d2 = o.lever - c;
-        let shift = |d: &Vector3<f64>, mass: f64| -> Matrix3<f64> {
-            (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * mass
-        };
-        Inertia {
-            mass: m,
-            lever: c,
-            inertia: self.inertia + o.inertia + shift(&d1, self.mass) + shift(&d2, o.mass),
-        }
+        let shift = |d: &Vector3<f64>, mass: f64| -> Matrix3<f64> { (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * mass };
+        Inertia { mass: m, lever: c, inertia: self.inertia + o.inertia + shift(&d1, self.mass) + shift(&d2, o.mass) }
     }
 
     /// The 6×6 spatial inertia matrix at the frame origin, [linear; angular].

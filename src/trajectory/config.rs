@@ -12,10 +12,7 @@
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::{
-    Constant, EulerSetpoint, FixedRotation, OrientationReference, PositionReference, RollSine,
-    Sine, Step,
-};
+use super::{Constant, EulerSetpoint, FixedRotation, OrientationReference, PositionReference, RollSine, Sine, Step};
 use crate::error::{Error, Result};
 use crate::orientation::rot2eul;
 
@@ -51,12 +48,7 @@ pub struct SineConfig {
 
 impl Default for SineConfig {
     fn default() -> Self {
-        Self {
-            amplitude: Sine::LAB_AMPLITUDE,
-            frequency: Sine::LAB_FREQUENCY,
-            phase: [0.0; 3],
-            stop_time: Sine::LAB_STOP_TIME,
-        }
+        Self { amplitude: Sine::LAB_AMPLITUDE, frequency: Sine::LAB_FREQUENCY, phase: [0.0; 3], stop_time: Sine::LAB_STOP_TIME }
     }
 }
 
@@ -72,10 +64,7 @@ pub struct StepConfig {
 
 impl Default for StepConfig {
     fn default() -> Self {
-        Self {
-            offset: Step::LAB_OFFSET,
-            time: Step::LAB_TIME,
-        }
+        Self { offset: Step::LAB_OFFSET, time: Step::LAB_TIME }
     }
 }
 
@@ -115,9 +104,7 @@ pub struct FixedRotationConfig {
 
 impl Default for FixedRotationConfig {
     fn default() -> Self {
-        Self {
-            rotation: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
-        }
+        Self { rotation: [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]] }
     }
 }
 
@@ -132,9 +119,7 @@ pub struct EulerSetpointConfig {
 
 impl Default for EulerSetpointConfig {
     fn default() -> Self {
-        Self {
-            rpy: EulerSetpoint::LAB_SINGULAR,
-        }
+        Self { rpy: EulerSetpoint::LAB_SINGULAR }
     }
 }
 
@@ -154,11 +139,7 @@ pub struct RollSineConfig {
 
 impl Default for RollSineConfig {
     fn default() -> Self {
-        Self {
-            rpy0: None,
-            amplitude: RollSine::LAB_AMPLITUDE,
-            angular_frequency: RollSine::LAB_ANGULAR_FREQUENCY,
-        }
+        Self { rpy0: None, amplitude: RollSine::LAB_AMPLITUDE, angular_frequency: RollSine::LAB_ANGULAR_FREQUENCY }
     }
 }
 
@@ -195,12 +176,7 @@ fn check_frequency(kind: &str, field: &str, v: &[f64; 3]) -> Result<()> {
 
 fn check_time(kind: &str, field: &str, t: f64) -> Result<()> {
     if t.is_nan() || t == f64::NEG_INFINITY {
-        Err(config_error(
-            kind,
-            field,
-            t,
-            "must be a number (finite or .inf)",
-        ))
+        Err(config_error(kind, field, t, "must be a number (finite or .inf)"))
     } else {
         Ok(())
     }
@@ -210,9 +186,7 @@ fn check_initial(what: &str, v: &[f64]) -> Result<()> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(Error::NonFinite {
-            what: what.to_string(),
-        })
+        Err(Error::NonFinite { what: what.to_string() })
     }
 }
 
@@ -258,11 +232,7 @@ impl PositionReferenceConfig {
                 phase: Vector3::from(c.phase),
                 stop_time: c.stop_time,
             }),
-            Self::Step(c) => Box::new(Step {
-                p0,
-                offset: Vector3::from(c.offset),
-                time: c.time,
-            }),
+            Self::Step(c) => Box::new(Step { p0, offset: Vector3::from(c.offset), time: c.time }),
             Self::Constant(_) => Box::new(Constant { p0 }),
         })
     }
@@ -307,9 +277,7 @@ impl OrientationReferenceConfig {
                         kind,
                         "rotation",
                         c.rotation,
-                        &format!(
-                            "is not a rotation matrix given by rows (max |RᵀR − I| = {ortho:.3e}, det = {det:.6})"
-                        ),
+                        &format!("is not a rotation matrix given by rows (max |RᵀR − I| = {ortho:.3e}, det = {det:.6})"),
                     ));
                 }
                 Ok(())
@@ -334,9 +302,7 @@ impl OrientationReferenceConfig {
         check_initial("initial orientation R0", R0.as_slice())?;
         Ok(match self {
             Self::FixedRotation(c) => Box::new(FixedRotation { R: c.matrix() }),
-            Self::EulerSetpoint(c) => Box::new(EulerSetpoint {
-                rpy: Vector3::from(c.rpy),
-            }),
+            Self::EulerSetpoint(c) => Box::new(EulerSetpoint { rpy: Vector3::from(c.rpy) }),
             Self::RollSine(c) => Box::new(RollSine {
                 rpy0: c.rpy0.map(Vector3::from).unwrap_or_else(|| rot2eul(&R0)),
                 amplitude: Vector3::from(c.amplitude),
@@ -365,9 +331,7 @@ mod tests {
         serde_yaml::from_str(yaml)
     }
 
-    fn orientation(
-        yaml: &str,
-    ) -> std::result::Result<OrientationReferenceConfig, serde_yaml::Error> {
+    fn orientation(yaml: &str) -> std::result::Result<OrientationReferenceConfig, serde_yaml::Error> {
         serde_yaml::from_str(yaml)
     }
 
@@ -382,17 +346,8 @@ mod tests {
                 stop_time: 4.0,
             })
         );
-        assert_eq!(
-            position("type: step").unwrap(),
-            PositionReferenceConfig::Step(StepConfig {
-                offset: [0.0, 0.0, 0.1],
-                time: 2.0
-            })
-        );
-        assert_eq!(
-            position("type: constant").unwrap(),
-            PositionReferenceConfig::Constant(ConstantConfig {})
-        );
+        assert_eq!(position("type: step").unwrap(), PositionReferenceConfig::Step(StepConfig { offset: [0.0, 0.0, 0.1], time: 2.0 }));
+        assert_eq!(position("type: constant").unwrap(), PositionReferenceConfig::Constant(ConstantConfig {}));
         assert_eq!(
             orientation("type: fixed_rotation").unwrap(),
             OrientationReferenceConfig::FixedRotation(FixedRotationConfig {
@@ -401,9 +356,7 @@ mod tests {
         );
         assert_eq!(
             orientation("type: euler_setpoint").unwrap(),
-            OrientationReferenceConfig::EulerSetpoint(EulerSetpointConfig {
-                rpy: [0.8, FRAC_PI_2, 0.0]
-            })
+            OrientationReferenceConfig::EulerSetpoint(EulerSetpointConfig { rpy: [0.8, FRAC_PI_2, 0.0] })
         );
         assert_eq!(
             orientation("type: roll_sine").unwrap(),
@@ -413,10 +366,7 @@ mod tests {
                 angular_frequency: [1.0, 0.0, 0.0],
             })
         );
-        assert_eq!(
-            orientation("type: hold").unwrap(),
-            OrientationReferenceConfig::Hold(HoldConfig {})
-        );
+        assert_eq!(orientation("type: hold").unwrap(), OrientationReferenceConfig::Hold(HoldConfig {}));
     }
 
     #[test]
@@ -429,10 +379,7 @@ mod tests {
                 stop_time: f64::INFINITY,
             }),
             PositionReferenceConfig::default(),
-            PositionReferenceConfig::Step(StepConfig {
-                offset: [0.0, 0.05, 0.1],
-                time: 1.5,
-            }),
+            PositionReferenceConfig::Step(StepConfig { offset: [0.0, 0.05, 0.1], time: 1.5 }),
             PositionReferenceConfig::Constant(ConstantConfig {}),
         ];
         for c in positions {
@@ -445,9 +392,7 @@ mod tests {
             OrientationReferenceConfig::FixedRotation(FixedRotationConfig {
                 rotation: [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
             }),
-            OrientationReferenceConfig::EulerSetpoint(EulerSetpointConfig {
-                rpy: [0.2, 0.4, 0.8],
-            }),
+            OrientationReferenceConfig::EulerSetpoint(EulerSetpointConfig { rpy: [0.2, 0.4, 0.8] }),
             OrientationReferenceConfig::RollSine(RollSineConfig::default()),
             OrientationReferenceConfig::RollSine(RollSineConfig {
                 rpy0: Some([0.1, 0.2, 0.3]),
@@ -467,118 +412,49 @@ mod tests {
     fn unknown_keys_and_types_are_rejected_by_name() {
         let cases: [(&str, &str); 5] = [
             ("type: sine\namplitud: [0.1, 0, 0]", "amplitud"),
-            (
-                "type: step\noffset: [0, 0, 0.1]\ntime: 2.0\nduration: 1.0",
-                "duration",
-            ),
+            ("type: step\noffset: [0, 0, 0.1]\ntime: 2.0\nduration: 1.0", "duration"),
             ("type: constant\np0: [0, 0, 0]", "p0"),
             ("type: sinus", "sinus"),
             ("amplitude: [0.1, 0, 0]", "type"),
         ];
         for (yaml, key) in cases {
             let err = position(yaml).unwrap_err().to_string();
-            assert!(
-                err.contains(key),
-                "error for {yaml:?} does not name `{key}`: {err}"
-            );
+            assert!(err.contains(key), "error for {yaml:?} does not name `{key}`: {err}");
         }
         let cases: [(&str, &str); 4] = [
             ("type: roll_sine\nfrequency: [1, 0, 0]", "frequency"),
-            (
-                "type: fixed_rotation\nmatrix: [[1,0,0],[0,1,0],[0,0,1]]",
-                "matrix",
-            ),
+            ("type: fixed_rotation\nmatrix: [[1,0,0],[0,1,0],[0,0,1]]", "matrix"),
             ("type: hold\nrpy: [0, 0, 0]", "rpy"),
             ("type: euler_setpoint\nrpy: [0, 0, 0]\nyaw: 1", "yaw"),
         ];
         for (yaml, key) in cases {
             let err = orientation(yaml).unwrap_err().to_string();
-            assert!(
-                err.contains(key),
-                "error for {yaml:?} does not name `{key}`: {err}"
-            );
+            assert!(err.contains(key), "error for {yaml:?} does not name `{key}`: {err}");
         }
     }
 
     #[test]
     fn bad_numbers_are_rejected_naming_the_field() {
         let bad_positions = [
-            (
-                PositionReferenceConfig::Sine(SineConfig {
-                    frequency: [-1.0, 0.0, 0.0],
-                    ..Default::default()
-                }),
-                "frequency",
-            ),
-            (
-                PositionReferenceConfig::Sine(SineConfig {
-                    amplitude: [f64::NAN, 0.0, 0.0],
-                    ..Default::default()
-                }),
-                "amplitude",
-            ),
-            (
-                PositionReferenceConfig::Sine(SineConfig {
-                    phase: [0.0, f64::INFINITY, 0.0],
-                    ..Default::default()
-                }),
-                "phase",
-            ),
-            (
-                PositionReferenceConfig::Sine(SineConfig {
-                    stop_time: f64::NAN,
-                    ..Default::default()
-                }),
-                "stop_time",
-            ),
-            (
-                PositionReferenceConfig::Step(StepConfig {
-                    offset: [0.0, 0.0, f64::NEG_INFINITY],
-                    time: 2.0,
-                }),
-                "offset",
-            ),
-            (
-                PositionReferenceConfig::Step(StepConfig {
-                    offset: [0.0; 3],
-                    time: f64::NAN,
-                }),
-                "time",
-            ),
+            (PositionReferenceConfig::Sine(SineConfig { frequency: [-1.0, 0.0, 0.0], ..Default::default() }), "frequency"),
+            (PositionReferenceConfig::Sine(SineConfig { amplitude: [f64::NAN, 0.0, 0.0], ..Default::default() }), "amplitude"),
+            (PositionReferenceConfig::Sine(SineConfig { phase: [0.0, f64::INFINITY, 0.0], ..Default::default() }), "phase"),
+            (PositionReferenceConfig::Sine(SineConfig { stop_time: f64::NAN, ..Default::default() }), "stop_time"),
+            (PositionReferenceConfig::Step(StepConfig { offset: [0.0, 0.0, f64::NEG_INFINITY], time: 2.0 }), "offset"),
+            (PositionReferenceConfig::Step(StepConfig { offset: [0.0; 3], time: f64::NAN }), "time"),
         ];
         for (c, field) in bad_positions {
-            let err = c
-                .build(p0())
-                .err()
-                .map(|e| e.to_string())
-                .unwrap_or_default();
-            assert!(
-                err.contains(&format!("`{field}`")) && err.contains(c.kind()),
-                "{c:?}: {err}"
-            );
+            let err = c.build(p0()).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(err.contains(&format!("`{field}`")) && err.contains(c.kind()), "{c:?}: {err}");
             assert!(matches!(c.validate(), Err(Error::Config(_))));
         }
         let bad_orientations = [
             (
-                OrientationReferenceConfig::RollSine(RollSineConfig {
-                    angular_frequency: [-0.5, 0.0, 0.0],
-                    ..Default::default()
-                }),
+                OrientationReferenceConfig::RollSine(RollSineConfig { angular_frequency: [-0.5, 0.0, 0.0], ..Default::default() }),
                 "angular_frequency",
             ),
-            (
-                OrientationReferenceConfig::RollSine(RollSineConfig {
-                    rpy0: Some([0.0, f64::NAN, 0.0]),
-                    ..Default::default()
-                }),
-                "rpy0",
-            ),
-            (
-                OrientationReferenceConfig::EulerSetpoint(EulerSetpointConfig {
-                    rpy: [f64::INFINITY, 0.0, 0.0],
-                }),
-                "rpy",
-            ),
+            (OrientationReferenceConfig::RollSine(RollSineConfig { rpy0: Some([0.0, f64::NAN, 0.0]), ..Default::default() }), "rpy0"),
+            (OrientationReferenceConfig::EulerSetpoint(EulerSetpointConfig { rpy: [f64::INFINITY, 0.0, 0.0] }), "rpy"),
             // not orthonormal
             (
                 OrientationReferenceConfig::FixedRotation(FixedRotationConfig {
@@ -595,28 +471,15 @@ mod tests {
             ),
         ];
         for (c, field) in bad_orientations {
-            let err = c
-                .build(R0())
-                .err()
-                .map(|e| e.to_string())
-                .unwrap_or_default();
-            assert!(
-                err.contains(&format!("`{field}`")) && err.contains(c.kind()),
-                "{c:?}: {err}"
-            );
+            let err = c.build(R0()).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(err.contains(&format!("`{field}`")) && err.contains(c.kind()), "{c:?}: {err}");
         }
         // a non-finite initial pose is refused, not propagated
         let nan_p0 = Vector3::new(f64::NAN, 0.0, 0.0);
-        assert!(matches!(
-            PositionReferenceConfig::default().build(nan_p0),
-            Err(Error::NonFinite { .. })
-        ));
+        assert!(matches!(PositionReferenceConfig::default().build(nan_p0), Err(Error::NonFinite { .. })));
         let mut nan_R0 = R0();
         nan_R0[(1, 2)] = f64::NAN;
-        assert!(matches!(
-            OrientationReferenceConfig::default().build(nan_R0),
-            Err(Error::NonFinite { .. })
-        ));
+        assert!(matches!(OrientationReferenceConfig::default().build(nan_R0), Err(Error::NonFinite { .. })));
     }
 
     #[test]
@@ -630,18 +493,9 @@ mod tests {
 
         let r = orientation("type: hold").unwrap().build(R0()).unwrap();
         assert_eq!(r.sample(2.0).R, R0());
-        let r = orientation("type: fixed_rotation")
-            .unwrap()
-            .build(R0())
-            .unwrap();
-        assert_eq!(
-            r.sample(2.0).R,
-            Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0))
-        );
-        let r = orientation("type: euler_setpoint\nrpy: [0.2, 0.4, 0.8]")
-            .unwrap()
-            .build(R0())
-            .unwrap();
+        let r = orientation("type: fixed_rotation").unwrap().build(R0()).unwrap();
+        assert_eq!(r.sample(2.0).R, Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)));
+        let r = orientation("type: euler_setpoint\nrpy: [0.2, 0.4, 0.8]").unwrap().build(R0()).unwrap();
         assert_eq!(r.sample(0.0).R, eul2rot(&Vector3::new(0.2, 0.4, 0.8)));
         // roll_sine without rpy0 starts at R0 ...
         let r = orientation("type: roll_sine").unwrap().build(R0()).unwrap();
@@ -649,16 +503,10 @@ mod tests {
         assert!((s.R - R0()).norm() < 1e-14);
         assert!((s.rpy - Vector3::new(0.3, -0.4, 1.2)).norm() < 1e-14);
         // ... and with rpy0 about that
-        let r = orientation("type: roll_sine\nrpy0: [0.0, 0.1, 0.2]")
-            .unwrap()
-            .build(R0())
-            .unwrap();
+        let r = orientation("type: roll_sine\nrpy0: [0.0, 0.1, 0.2]").unwrap().build(R0()).unwrap();
         assert!((r.sample(0.0).rpy - Vector3::new(0.0, 0.1, 0.2)).norm() < 1e-15);
         // a rotation given by rows, not columns: Rz(+90°)
-        let r = orientation("type: fixed_rotation\nrotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]")
-            .unwrap()
-            .build(R0())
-            .unwrap();
+        let r = orientation("type: fixed_rotation\nrotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]").unwrap().build(R0()).unwrap();
         assert!((r.sample(0.0).R * Vector3::x() - Vector3::y()).norm() < 1e-15);
     }
 }

@@ -38,9 +38,7 @@ mod tests {
     #[test]
     fn euler_setpoint_builds_its_rotation_and_reports_its_own_angles() {
         for rpy in [EulerSetpoint::LAB_REGULAR, EulerSetpoint::LAB_SINGULAR] {
-            let r = EulerSetpoint {
-                rpy: Vector3::from(rpy),
-            };
+            let r = EulerSetpoint { rpy: Vector3::from(rpy) };
             let s = r.sample(0.7);
             assert_eq!(s.rpy, Vector3::from(rpy));
             assert_eq!(s.R, eul2rot(&Vector3::from(rpy)));
@@ -48,16 +46,10 @@ mod tests {
             fd_check::angular(&r, &fd_check::times(0.0, 5.0, 10), 1e-5, 1e-12);
         }
         // Regular: rot2eul gives the angles back.
-        let s = EulerSetpoint {
-            rpy: Vector3::from(EulerSetpoint::LAB_REGULAR),
-        }
-        .sample(0.0);
+        let s = EulerSetpoint { rpy: Vector3::from(EulerSetpoint::LAB_REGULAR) }.sample(0.0);
         assert!((rot2eul(&s.R) - s.rpy).norm() < 1e-14);
         // Singular: at pitch π/2 only roll − yaw is defined (here 0.8).
-        let s = EulerSetpoint {
-            rpy: Vector3::from(EulerSetpoint::LAB_SINGULAR),
-        }
-        .sample(0.0);
+        let s = EulerSetpoint { rpy: Vector3::from(EulerSetpoint::LAB_SINGULAR) }.sample(0.0);
         let c = 0.8f64.cos();
         let sn = 0.8f64.sin();
         let expected = Matrix3::new(0.0, sn, c, 0.0, c, -sn, -1.0, 0.0, 0.0);

@@ -16,9 +16,7 @@ impl FixedRotation {
     /// Lab 3.1: x_d along x_w, y_d along −y_w, z_d along −z_w, i.e. the world
     /// rotated by π about x: `diag(1, −1, −1)`.
     pub fn lab() -> Self {
-        Self {
-            R: Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)),
-        }
+        Self { R: Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)) }
     }
 }
 
@@ -38,10 +36,7 @@ mod tests {
     fn lab_fixed_rotation_is_pi_about_x_at_rest() {
         let r = FixedRotation::lab();
         let s = r.sample(1.3);
-        assert_eq!(
-            s.R,
-            Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0)
-        );
+        assert_eq!(s.R, Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0));
         assert!((s.rpy - Vector3::new(PI, 0.0, 0.0)).norm() < 1e-15);
         assert_eq!((s.omega, s.omega_dot), (Vector3::zeros(), Vector3::zeros()));
         fd_check::angular(&r, &fd_check::times(0.0, 5.0, 10), 1e-5, 1e-12);

@@ -27,8 +27,8 @@ mod smooth_target;
 mod step;
 
 pub use config::{
-    ConstantConfig, EulerSetpointConfig, FixedRotationConfig, HoldConfig,
-    OrientationReferenceConfig, PositionReferenceConfig, RollSineConfig, SineConfig, StepConfig,
+    ConstantConfig, EulerSetpointConfig, FixedRotationConfig, HoldConfig, OrientationReferenceConfig, PositionReferenceConfig,
+    RollSineConfig, SineConfig, StepConfig,
 };
 pub use constant::Constant;
 pub use euler_setpoint::EulerSetpoint;
@@ -54,11 +54,7 @@ pub struct LinearSample {
 impl LinearSample {
     /// At rest at `p`: zero velocity and acceleration.
     pub fn at_rest(p: Vector3<f64>) -> Self {
-        Self {
-            p,
-            v: Vector3::zeros(),
-            a: Vector3::zeros(),
-        }
+        Self { p, v: Vector3::zeros(), a: Vector3::zeros() }
     }
 }
 
@@ -80,12 +76,7 @@ pub struct AngularSample {
 impl AngularSample {
     /// At rest at `R`, with Euler angles `rpy`: zero ω and ω̇.
     pub fn at_rest(R: Matrix3<f64>, rpy: Vector3<f64>) -> Self {
-        Self {
-            R,
-            rpy,
-            omega: Vector3::zeros(),
-            omega_dot: Vector3::zeros(),
-        }
+        Self { R, rpy, omega: Vector3::zeros(), omega_dot: Vector3::zeros() }
     }
 }
 
@@ -127,18 +118,8 @@ pub(crate) mod fd_check {
             let (m, s, p) = (r.sample(t - h), r.sample(t), r.sample(t + h));
             let v_fd = (p.p - m.p) / (2.0 * h);
             let a_fd = (p.v - m.v) / (2.0 * h);
-            assert!(
-                (v_fd - s.v).norm() < tol * (1.0 + s.v.norm()),
-                "t = {t}: v {:?} vs finite difference {:?}",
-                s.v,
-                v_fd
-            );
-            assert!(
-                (a_fd - s.a).norm() < tol * (1.0 + s.a.norm()),
-                "t = {t}: a {:?} vs finite difference {:?}",
-                s.a,
-                a_fd
-            );
+            assert!((v_fd - s.v).norm() < tol * (1.0 + s.v.norm()), "t = {t}: v {:?} vs finite difference {:?}", s.v, v_fd);
+            assert!((a_fd - s.a).norm() < tol * (1.0 + s.a.norm()), "t = {t}: a {:?} vs finite difference {:?}", s.a, a_fd);
         }
     }
 
@@ -148,14 +129,8 @@ pub(crate) mod fd_check {
         for &t in times {
             let (m, s, p) = (r.sample(t - h), r.sample(t), r.sample(t + h));
             let ortho = (s.R.transpose() * s.R - Matrix3::identity()).norm();
-            assert!(
-                ortho < 1e-12 && (s.R.determinant() - 1.0).abs() < 1e-12,
-                "t = {t}: not a rotation"
-            );
-            assert!(
-                (eul2rot(&s.rpy) - s.R).norm() < 1e-12,
-                "t = {t}: rpy does not describe R"
-            );
+            assert!(ortho < 1e-12 && (s.R.determinant() - 1.0).abs() < 1e-12, "t = {t}: not a rotation");
+            assert!((eul2rot(&s.rpy) - s.R).norm() < 1e-12, "t = {t}: rpy does not describe R");
             let Rdot = (p.R - m.R) / (2.0 * h);
             let omega_fd = unskew(&(Rdot * s.R.transpose()));
             let omega_dot_fd = (p.omega - m.omega) / (2.0 * h);
@@ -176,8 +151,6 @@ pub(crate) mod fd_check {
 
     /// `n` times evenly spread over the open interval (`a`, `b`).
     pub(crate) fn times(a: f64, b: f64, n: usize) -> Vec<f64> {
-        (1..=n)
-            .map(|k| a + (b - a) * k as f64 / (n + 1) as f64)
-            .collect()
+        (1..=n).map(|k| a + (b - a) * k as f64 / (n + 1) as f64).collect()
     }
 }

@@ -30,11 +30,7 @@ impl RollSine {
 
     /// The lab's roll sine about `rpy0`.
     pub fn lab(rpy0: Vector3<f64>) -> Self {
-        Self {
-            rpy0,
-            amplitude: Vector3::from(Self::LAB_AMPLITUDE),
-            angular_frequency: Vector3::from(Self::LAB_ANGULAR_FREQUENCY),
-        }
+        Self { rpy0, amplitude: Vector3::from(Self::LAB_AMPLITUDE), angular_frequency: Vector3::from(Self::LAB_ANGULAR_FREQUENCY) }
     }
 
     /// Euler angles and their first two derivatives at `t`:
@@ -45,11 +41,7 @@ impl RollSine {
         let s = arg.map(f64::sin);
         let c = arg.map(f64::cos);
         let aw = self.amplitude.component_mul(&w);
-        (
-            self.rpy0 + self.amplitude.component_mul(&s),
-            aw.component_mul(&c),
-            -aw.component_mul(&w).component_mul(&s),
-        )
+        (self.rpy0 + self.amplitude.component_mul(&s), aw.component_mul(&c), -aw.component_mul(&w).component_mul(&s))
     }
 }
 
@@ -57,12 +49,7 @@ impl OrientationReference for RollSine {
     fn sample(&self, t: f64) -> AngularSample {
         let (rpy, rpy_dot, rpy_ddot) = self.euler(t);
         let T = t_omega(&rpy);
-        AngularSample {
-            R: eul2rot(&rpy),
-            rpy,
-            omega: T * rpy_dot,
-            omega_dot: T * rpy_ddot + t_omega_dot(&rpy, &rpy_dot) * rpy_dot,
-        }
+        AngularSample { R: eul2rot(&rpy), rpy, omega: T * rpy_dot, omega_dot: T * rpy_ddot + t_omega_dot(&rpy, &rpy_dot) * rpy_dot }
     }
 }
 

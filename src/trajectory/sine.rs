@@ -56,11 +56,7 @@ impl PositionReference for Sine {
         let s = arg.map(f64::sin);
         let c = arg.map(f64::cos);
         let aw = self.amplitude.component_mul(&w);
-        LinearSample {
-            p: self.p0 + self.amplitude.component_mul(&s),
-            v: aw.component_mul(&c),
-            a: -aw.component_mul(&w).component_mul(&s),
-        }
+        LinearSample { p: self.p0 + self.amplitude.component_mul(&s), v: aw.component_mul(&c), a: -aw.component_mul(&w).component_mul(&s) }
     }
 }
 
@@ -89,10 +85,7 @@ mod tests {
         // y and z stay at p0
         for k in 0..400 {
             let s = r.sample(k as f64 * 0.01);
-            assert_eq!(
-                (s.p.y, s.p.z, s.v.y, s.v.z, s.a.y, s.a.z),
-                (p0().y, p0().z, 0.0, 0.0, 0.0, 0.0)
-            );
+            assert_eq!((s.p.y, s.p.z, s.v.y, s.v.z, s.a.y, s.a.z), (p0().y, p0().z, 0.0, 0.0, 0.0, 0.0));
         }
     }
 
@@ -100,11 +93,7 @@ mod tests {
     fn lab_sine_holds_p0_at_rest_from_the_stop_time() {
         let r = Sine::lab(p0());
         let before = r.sample(4.0 - 1e-9);
-        assert!(
-            before.v.x > 0.9,
-            "still moving just before the stop: {:?}",
-            before.v
-        );
+        assert!(before.v.x > 0.9, "still moving just before the stop: {:?}", before.v);
         for &t in &[4.0, 4.0 + 1e-12, 4.5, 5.0, 1e6] {
             assert_eq!(r.sample(t), LinearSample::at_rest(p0()), "t = {t}");
         }
@@ -124,12 +113,7 @@ mod tests {
             stop_time: 4.0,
         };
         fd_check::linear(&r, &fd_check::times(0.0, 4.0 - 1e-3, 97), 1e-5, 1e-7);
-        fd_check::linear(
-            &Sine::lab(p0()),
-            &fd_check::times(0.0, 4.0 - 1e-3, 97),
-            1e-5,
-            1e-7,
-        );
+        fd_check::linear(&Sine::lab(p0()), &fd_check::times(0.0, 4.0 - 1e-3, 97), 1e-5, 1e-7);
         // and after the stop (all zero)
         fd_check::linear(&r, &fd_check::times(4.0 + 1e-3, 5.0, 10), 1e-5, 1e-12);
     }

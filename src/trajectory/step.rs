@@ -25,11 +25,7 @@ impl Step {
 
     /// The lab's step from `p0`: +0.1 m in z after 2.0 s.
     pub fn lab(p0: Vector3<f64>) -> Self {
-        Self {
-            p0,
-            offset: Vector3::from(Self::LAB_OFFSET),
-            time: Self::LAB_TIME,
-        }
+        Self { p0, offset: Vector3::from(Self::LAB_OFFSET), time: Self::LAB_TIME }
     }
 }
 
@@ -54,11 +50,7 @@ mod tests {
         let r = Step::lab(p0);
         assert_eq!(r.sample(0.0), LinearSample::at_rest(p0));
         assert_eq!(r.sample(1.999), LinearSample::at_rest(p0));
-        assert_eq!(
-            r.sample(2.0),
-            LinearSample::at_rest(p0),
-            "at t = 2.0 the step has not happened yet"
-        );
+        assert_eq!(r.sample(2.0), LinearSample::at_rest(p0), "at t = 2.0 the step has not happened yet");
         let after = LinearSample::at_rest(Vector3::new(0.5, 0.2, 0.3 + 0.1));
         assert_eq!(r.sample(2.0 + 1e-9), after);
         assert_eq!(r.sample(2.001), after);
