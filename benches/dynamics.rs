@@ -11,14 +11,14 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Matrix6xX;
 use task_space_control::algorithms::*;
-use task_space_control::{cli, Data, Model};
+use task_space_control::{model, Data, Model};
 
 #[path = "common/states.rs"]
 mod states;
 use states::states;
 
 fn bench(c: &mut Criterion) {
-    let ur5 = Model::from_urdf_str(cli::UR5_URDF).expect("UR5");
+    let ur5 = Model::from_urdf_str(model::UR5_URDF).expect("UR5");
     bench_robot(c, "dynamics", &ur5, "ee_link");
     if let Ok(dir) = std::env::var("EXAMPLE_ROBOT_DATA") {
         let panda = Model::from_urdf_file(std::path::Path::new(&dir).join("robots/panda_description/urdf/panda.urdf")).expect("Panda");

@@ -9,8 +9,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use task_space_control::cli::load_model;
 use task_space_control::experiment::run_preset;
+use task_space_control::model::load_model;
 
 /// The exercises timed, by preset name.
 const EXERCISES: [&str; 2] = ["2.1", "3.6"];

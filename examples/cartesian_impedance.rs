@@ -29,8 +29,8 @@
 mod law;
 
 use law::CartesianImpedance;
-use task_space_control::cli::load_model_locked;
 use task_space_control::experiment::{Experiment, ExperimentConfig};
+use task_space_control::model::load_model_locked;
 
 fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     // [PRESET] [--csv FILE]: FILE gets the run's log (the runner's columns).

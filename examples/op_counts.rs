@@ -25,7 +25,7 @@ use std::hint::black_box;
 
 use nalgebra::Matrix6xX;
 use task_space_control::algorithms::*;
-use task_space_control::{cli, Data, Model};
+use task_space_control::{model, Data, Model};
 
 #[path = "../benches/common/states.rs"]
 mod bench_states;
@@ -101,7 +101,7 @@ fn main() {
     let arm = args.get(2).map(String::as_str).unwrap_or("panda");
     let n: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1000);
     let (model, frame) = if arm == "ur5" {
-        (Model::from_urdf_str(cli::UR5_URDF).expect("UR5"), "ee_link")
+        (Model::from_urdf_str(model::UR5_URDF).expect("UR5"), "ee_link")
     } else {
         let dir = std::env::var("EXAMPLE_ROBOT_DATA").expect("EXAMPLE_ROBOT_DATA");
         (

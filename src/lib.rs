@@ -30,9 +30,15 @@
 //!
 //! ## Layout
 //!
+//! From the lowest layer up (a module uses only those above it in this
+//! list; `tests/layers.rs` checks that no import goes round in a cycle):
+//!
+//! * [`error`] and [`parse`] — the error type; settings as text
+//!   (comma-separated vectors, booleans).
 //! * [`spatial`] — SE(3), motion, force and inertia algebra.
-//! * [`model`] — the immutable [`model::Model`] (built from URDF) and the
-//!   preallocated [`model::Data`] workspace.
+//! * [`model`] — the immutable [`model::Model`] (built from URDF), the
+//!   preallocated [`model::Data`] workspace, and the built-in UR5
+//!   ([`model::load_model`]).
 //! * [`algorithms`] — free functions, one file each: kinematics, Jacobians,
 //!   J̇q̇, RNEA, CRBA, ABA, gravity.
 //! * [`orientation`] — angle-axis, quaternion, Euler ZYX, T_ω, unwrapping.
@@ -40,14 +46,17 @@
 //! * [`control`] — the lab's controllers behind one trait.
 //! * [`sim`] — the simulated arm.
 //! * [`experiment`] — exercise presets, the offline runner, logs and plots.
-//! * [`interface`] — what the ROS nodes do that needs no ROS: input checks,
-//!   the joint map, the live configuration, the watchdog, cycle statistics.
+//! * [`node`] — what the ROS nodes do that needs no ROS, one concern per
+//!   file: input checks and the joint map, markers, the step clock, the
+//!   control endpoint, live settings and their dynamic_reconfigure tables,
+//!   the RViz target handle, the TCPROS wire format, the simulator node's
+//!   setup, the watchdogs, cycle statistics.
+//! * `cli` (feature `cli`, on by default) — the `task_space_control`
+//!   command line (clap); without the feature the library has no clap.
 //! * `ros` (feature `ros`) — the ROS 1 nodes as a library: `ros::sim_node`,
 //!   `ros::controller_node` (and `controller_node::run_with` for a law of
-//!   your own), their TCPROS lane. Without the feature the library has no
-//!   ROS dependency.
-//! * [`target_handle`] — the RViz target handle (interactive marker) as
-//!   plain data: its look, its pose, the server's protocol state.
+//!   your own), their TCPROS lane; its files mirror [`node`]'s. Without the
+//!   feature the library has no ROS dependency.
 //!
 //! ## Dynamics
 //!
@@ -78,7 +87,7 @@
 //!
 //! let mut config = ExperimentConfig::preset("2.1")?;
 //! config.set("duration=1.5")?;
-//! let model = task_space_control::cli::load_model(None)?; // the built-in UR5
+//! let model = task_space_control::model::load_model(None)?; // the built-in UR5
 //! let mut exp = Experiment::new(model, config)?;
 //! let mut log = exp.new_log()?;
 //! let outcome = exp.run(&mut log, |_, _| {});
@@ -121,7 +130,7 @@
 //! }
 //!
 //! let config = ExperimentConfig::preset("2.1")?;
-//! let model = task_space_control::cli::load_model(None)?;
+//! let model = task_space_control::model::load_model(None)?;
 //! let q0 = config.q0.clone();
 //! let law = Box::new(Hold { q0: vec![0.0; model.nv] });
 //! let mut exp = Experiment::with_controller(model, config, law)?;
@@ -138,21 +147,19 @@
 #![warn(missing_docs)]
 
 pub mod algorithms;
+#[cfg(feature = "cli")]
 pub mod cli;
-pub mod error;
-pub mod model;
-pub mod spatial;
-
 pub mod control;
+pub mod error;
 pub mod experiment;
-pub mod interface;
+pub mod model;
+pub mod node;
 pub mod orientation;
-pub mod reconfigure;
+pub mod parse;
 #[cfg(feature = "ros")]
 pub mod ros;
 pub mod sim;
-pub mod target_handle;
-pub mod tcpros_wire;
+pub mod spatial;
 pub mod trajectory;
 
 pub use error::{Error, Result};

@@ -11,10 +11,10 @@ mod robot_data;
 use std::path::Path;
 use std::process::Command;
 
-use task_space_control::cli::{load_model, load_model_locked};
 use task_space_control::control::TaskState;
 use task_space_control::experiment::metrics::compute_default;
 use task_space_control::experiment::{check_gains, Experiment, ExperimentConfig, GainSpace, GainWarning, PRESETS};
+use task_space_control::model::{load_model, load_model_locked};
 use task_space_control::sim::{SimConfig, SimState, Simulator};
 use task_space_control::Model;
 

@@ -11,13 +11,14 @@
 use proptest::prelude::*;
 use proptest::sample::Index;
 
-use task_space_control::cli::load_model;
 use task_space_control::control::{ControllerKind, LimitsConfig, TorqueLimiter, TorqueLimits};
 use task_space_control::experiment::{Experiment, ExperimentConfig, PRESETS};
-use task_space_control::sim::{SimSetup, SimState, Simulator, StepOutcome};
-use task_space_control::tcpros_wire::{
+use task_space_control::model::load_model;
+use task_space_control::node::sim_setup::SimSetup;
+use task_space_control::node::tcpros::{
     check_joint_state, check_pose_stamped, check_wrench_stamped, decode_header, encode_header, FrameBuffer, MAX_FRAME,
 };
+use task_space_control::sim::{SimState, Simulator, StepOutcome};
 use task_space_control::{Error, Model};
 
 /// `cases` per property unless `PROPTEST_CASES` says otherwise.

@@ -21,11 +21,11 @@
 use std::f64::consts::PI;
 
 use nalgebra::{DMatrix, Vector3};
-use task_space_control::cli::load_model;
 use task_space_control::control::{ControllerConfig, ControllerKind, PseudoInverseKind};
 use task_space_control::experiment::log::LogBuffer;
 use task_space_control::experiment::metrics::compute_default;
 use task_space_control::experiment::{run_preset, Experiment, ExperimentConfig, RunOutcome, PRESETS};
+use task_space_control::model::load_model;
 use task_space_control::orientation::{orientation_error, quaternion_error_world};
 use task_space_control::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 use task_space_control::Model;

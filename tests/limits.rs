@@ -5,11 +5,11 @@
 //! they came from; and they say how far the lab's 3.6 and 3.2-random are
 //! from a real UR5 (issue 8's figures).
 
-use task_space_control::cli::load_model;
 use task_space_control::control::{TaskState, TorqueLimits};
 use task_space_control::experiment::log::LogBuffer;
 use task_space_control::experiment::metrics::LimitMetrics;
 use task_space_control::experiment::{run_preset, Experiment, ExperimentConfig, RunOutcome};
+use task_space_control::model::load_model;
 use task_space_control::sim::{SimState, Simulator};
 
 const UR5_EFFORT: [f64; 6] = [150.0, 150.0, 150.0, 28.0, 28.0, 28.0];

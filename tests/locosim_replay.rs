@@ -24,8 +24,8 @@
 
 use std::path::PathBuf;
 
-use task_space_control::cli::load_model;
 use task_space_control::experiment::run_preset;
+use task_space_control::model::load_model;
 
 const TOL: f64 = 1e-6;
 const STEPS: usize = 5000;

@@ -11,8 +11,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::backtrace::Backtrace;
 use std::cell::{Cell, RefCell};
 
-use task_space_control::cli::load_model;
 use task_space_control::experiment::{Experiment, ExperimentConfig, PRESETS};
+use task_space_control::model::load_model;
 
 struct Counting;
 

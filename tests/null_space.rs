@@ -4,9 +4,9 @@
 //! directions the sine does not command stay still; and at rest nothing of
 //! gravity is left uncompensated.
 
-use task_space_control::cli::load_model;
 use task_space_control::experiment::metrics::compute_default;
 use task_space_control::experiment::run_preset;
+use task_space_control::model::load_model;
 
 fn rms_yz(name: &str, sets: &[&str]) -> (f64, f64, f64) {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();

@@ -4,9 +4,9 @@
 use nalgebra::Matrix6xX;
 use serde_json::{json, Value};
 
-use super::load_model;
 use crate::algorithms::{aba, compute_all_terms, frame_classical_acceleration, frame_jacobian, frame_placement, rnea, ReferenceFrame};
 use crate::error::{Error, Result};
+use crate::model::load_model;
 use crate::{Data, Model};
 
 /// The arguments of `dynamics`. Vectors are comma separated, one entry per
@@ -15,16 +15,16 @@ use crate::{Data, Model};
 #[derive(Debug, Clone, clap::Args)]
 pub struct DynamicsArgs {
     /// Joint positions.
-    #[arg(long = "q", value_name = "Q", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    #[arg(long = "q", value_name = "Q", allow_hyphen_values = true, value_parser = crate::parse::vector_entries)]
     pub q: ::std::vec::Vec<f64>,
     /// Joint velocities [default: zeros].
-    #[arg(long = "v", value_name = "V", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    #[arg(long = "v", value_name = "V", allow_hyphen_values = true, value_parser = crate::parse::vector_entries)]
     pub v: Option<::std::vec::Vec<f64>>,
     /// Joint accelerations: adds `rnea`, the torques that give them.
-    #[arg(long = "a", value_name = "A", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    #[arg(long = "a", value_name = "A", allow_hyphen_values = true, value_parser = crate::parse::vector_entries)]
     pub a: Option<::std::vec::Vec<f64>>,
     /// Joint torques: adds `aba`, the accelerations they give.
-    #[arg(long = "tau", value_name = "T", allow_hyphen_values = true, value_parser = super::vector_entries)]
+    #[arg(long = "tau", value_name = "T", allow_hyphen_values = true, value_parser = crate::parse::vector_entries)]
     pub tau: Option<::std::vec::Vec<f64>>,
     /// The frame (a link or joint name).
     #[arg(long, value_name = "NAME", default_value = "ee_link")]

@@ -5,7 +5,7 @@
 //!
 //! Values the library understands are parsed by the library: an exercise
 //! name by [`ExperimentConfig::preset`], a `--set NAME=VALUE` by
-//! [`ExperimentConfig::set`], a vector by [`parse_vector`]. clap calls them
+//! [`ExperimentConfig::set`], a vector by [`crate::parse::parse_vector`]. clap calls them
 //! while it reads the arguments, so a bad value is refused with the
 //! argument it came from.
 
@@ -20,49 +20,6 @@ use clap::{CommandFactory, Parser, Subcommand};
 
 use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, PRESETS};
-
-/// The UR5 description shipped with the package (`urdf/ur5.urdf`), built
-/// into the binary so the commands work from any directory.
-pub const UR5_URDF: &str = include_str!("../../urdf/ur5.urdf");
-
-/// Parses a comma-separated vector such as `0,-1,1,0.5,0,0.5`.
-pub fn parse_vector(what: &str, text: &str) -> Result<Vec<f64>> {
-    vector_entries(text).map_err(|e| Error::InvalidInput(format!("{what}: {e}")))
-}
-
-/// The entries of a comma-separated vector, or which entry is not a finite
-/// number.
-fn vector_entries(text: &str) -> std::result::Result<Vec<f64>, String> {
-    text.split(',')
-        .map(|s| s.trim())
-        .enumerate()
-        .map(|(k, s)| {
-            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("entry {} `{s}` is not a finite number", k + 1))
-        })
-        .collect()
-}
-
-/// Loads the model from `--urdf FILE`, or the built-in UR5.
-pub fn load_model(urdf: Option<&str>) -> Result<crate::Model> {
-    match urdf {
-        Some(path) => crate::Model::from_urdf_file(path),
-        None => crate::Model::from_urdf_str(UR5_URDF),
-    }
-}
-
-/// Loads the model from a URDF file (or the built-in UR5) with the joints
-/// named in `locked` made fixed at zero ([`crate::Model::from_urdf_locked`]).
-pub fn load_model_locked(urdf: Option<&str>, locked: &[String]) -> Result<crate::Model> {
-    if locked.is_empty() {
-        return load_model(urdf);
-    }
-    let text = match urdf {
-        Some(path) => std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.into(), source })?,
-        None => UR5_URDF.to_string(),
-    };
-    let robot = urdf_rs::read_from_string(&text).map_err(|e| Error::UrdfParse(e.to_string()))?;
-    crate::Model::from_urdf_locked(&robot, locked)
-}
 
 /// A library error's message without the kind in front (`invalid
 /// configuration: `), for messages that already say where it came from.
@@ -174,12 +131,5 @@ mod tests {
         // clap's own check: no two arguments share a name or a short flag,
         // defaults parse, required arguments are reachable.
         Cli::command().debug_assert();
-    }
-
-    #[test]
-    fn parse_vector_names_the_entry_that_is_not_a_number() {
-        assert_eq!(parse_vector("--q", " 1, -2.5 ,3e-1").unwrap(), vec![1.0, -2.5, 0.3]);
-        let e = parse_vector("--q", "1,nan").unwrap_err().to_string();
-        assert!(e.contains("--q: entry 2 `nan` is not a finite number"), "{e}");
     }
 }

@@ -4,11 +4,12 @@
 use std::path::PathBuf;
 
 use super::progress::Progress;
-use super::{load_model_locked, reason};
+use super::reason;
 use crate::error::{Error, Result};
 use crate::experiment::config::preset_names;
 use crate::experiment::report::{summary_table, write_index, write_report, Report};
 use crate::experiment::{check_gains, Experiment, ExperimentConfig, PRESETS};
+use crate::model::load_model_locked;
 
 /// The arguments of `run`.
 #[derive(Debug, Clone, clap::Args)]

@@ -4,6 +4,7 @@
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::laws::NullSpace;
 use super::linalg::PseudoInverse;
 use super::{CartesianId, CartesianIdSimplified, CartesianPd, CartesianPdVariant, Controller, Id6d, IkJointPd, OrientationErrorKind, Pd6d};
 use crate::error::{Error, Result};
@@ -166,17 +167,6 @@ pub enum PseudoInverseKind {
     Damped,
     /// Singular values below ρ·σ_max dropped (np.linalg.pinv with rcond = ρ).
     Svd,
-}
-
-/// Which null-space projector the postural task goes through.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum NullSpace {
-    /// The lab's N = I − Jᵀ Jᵀ# with the Moore–Penrose Jᵀ#.
-    #[default]
-    Lab,
-    /// The dynamically consistent N = I − Jᵀ Λ J M⁻¹.
-    DynamicallyConsistent,
 }
 
 /// A controller: its law and parameters.

@@ -19,8 +19,7 @@
 
 use nalgebra::{DVector, Vector3, Vector6};
 
-use super::config::NullSpace;
-use super::laws::{write_out, Postural, TaskAlgebra};
+use super::laws::{write_out, NullSpace, Postural, TaskAlgebra};
 use super::linalg::PseudoInverse;
 use super::{Controller, TaskReference, TaskState};
 use crate::error::Result;

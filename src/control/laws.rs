@@ -3,11 +3,22 @@
 //! preallocated buffers.
 
 use nalgebra::{Const, DVector, Dyn, OMatrix, SMatrix, SVector};
+use serde::{Deserialize, Serialize};
 
-use super::config::NullSpace;
 use super::linalg::{gram_inverse, PseudoInverse, TaskJacobian};
 use super::task::TaskState;
 use crate::error::Result;
+
+/// Which null-space projector the postural task goes through.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum NullSpace {
+    /// The lab's N = I − Jᵀ Jᵀ# with the Moore–Penrose Jᵀ#.
+    #[default]
+    Lab,
+    /// The dynamically consistent N = I − Jᵀ Λ J M⁻¹.
+    DynamicallyConsistent,
+}
 
 /// Scratch buffers for a K-dimensional task on n joints.
 #[derive(Debug, Clone)]

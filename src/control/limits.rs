@@ -57,7 +57,7 @@ impl TorqueLimits {
             "urdf" | "true" | "True" | "1" => Ok(Self::Urdf),
             "none" | "false" | "False" | "0" => Ok(Self::None),
             v => {
-                let list = crate::cli::parse_vector(name, v)
+                let list = crate::parse::parse_vector(name, v)
                     .map_err(|_| Error::Config(format!("`{name}` takes urdf, none, true, false or a list of numbers, got `{v}`")))?;
                 let limits = Self::Values(list);
                 limits.check(name)?;
@@ -633,7 +633,7 @@ mod tests {
     use super::*;
 
     fn ur5() -> Model {
-        crate::cli::load_model(None).unwrap()
+        crate::model::load_model(None).unwrap()
     }
 
     fn limiter(torque_limits: TorqueLimits, rate: Option<f64>) -> TorqueLimiter {

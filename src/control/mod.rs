@@ -42,9 +42,10 @@ mod task;
 pub use cartesian_id::CartesianId;
 pub use cartesian_id_simplified::CartesianIdSimplified;
 pub use cartesian_pd::{CartesianPd, CartesianPdVariant};
-pub use config::{ControllerConfig, ControllerKind, Gains, NullSpace, PseudoInverseKind};
+pub use config::{ControllerConfig, ControllerKind, Gains, PseudoInverseKind};
 pub use id_6d::Id6d;
 pub use ik_joint_pd::IkJointPd;
+pub use laws::NullSpace;
 pub use limits::{
     JointLimitMonitor, JointLimitStats, JointLimitTick, LimitTick, LimitsConfig, TorqueLimitStats, TorqueLimited, TorqueLimiter,
     TorqueLimits,

@@ -5,10 +5,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cli::parse_vector;
 use crate::control::{ControllerConfig, ControllerKind, LimitsConfig, NullSpace, PseudoInverseKind};
 use crate::error::{Error, Result};
 use crate::model::{FrameKind, Model};
+use crate::parse::parse_vector;
 use crate::sim::SimConfig;
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 

@@ -238,7 +238,7 @@ mod tests {
 
     #[test]
     fn a_node_step_refuses_a_non_finite_state_and_goes_on() {
-        let model = crate::cli::load_model(None).unwrap();
+        let model = crate::model::load_model(None).unwrap();
         let cfg = ExperimentConfig::preset("2.1").unwrap();
         let mut a = Experiment::new(model.clone(), cfg.clone()).unwrap();
         let mut b = Experiment::new(model, cfg).unwrap();
@@ -269,7 +269,7 @@ mod tests {
 
     #[test]
     fn advancing_without_a_log_follows_the_logged_run_exactly() {
-        let model = crate::cli::load_model(None).unwrap();
+        let model = crate::model::load_model(None).unwrap();
         let cfg = ExperimentConfig::preset("2.3").unwrap();
         let mut a = Experiment::new(model.clone(), cfg.clone()).unwrap();
         let mut b = Experiment::new(model, cfg.clone()).unwrap();

@@ -12,10 +12,12 @@
 //! merged into the body of the nearest movable ancestor (their inertias are
 //! added) and remain addressable as [`Frame`]s.
 
+mod builtin;
 mod data;
 mod joint;
 mod urdf;
 
+pub use builtin::{load_model, load_model_locked, UR5_URDF};
 pub use data::Data;
 pub use joint::{crba_node_index, Axis, JointConst, JointKind, JointModel, Rot3};
 

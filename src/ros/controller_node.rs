@@ -6,7 +6,7 @@
 //!
 //! * takes `/joint_states` (sensor_msgs/JointState; joints matched by name,
 //!   any order, extra joints ignored); the time is the state's stamp read
-//!   on the simulator's step grid (`interface::StepClock`), so it is the
+//!   on the simulator's step grid (`node::clock::StepClock`), so it is the
 //!   simulator's own t;
 //! * answers each state on `/command` (sensor_msgs/JointState, the model's
 //!   joint names in order, header.stamp = the state's stamp so a lockstep
@@ -26,7 +26,7 @@
 //! * serves the target handle, an interactive marker for RViz on
 //!   `~target_handle/{update_full,update,feedback}`: dragging it (released,
 //!   or a POSE_UPDATE feedback) moves the reference like `~target`
-//!   (`ros::interactive_marker`);
+//!   (`ros::target_handle`);
 //! * publishes `~status` (std_msgs/String, latched, JSON): the event
 //!   (`started`, `reconfigured`, `refused`), the time, the running law and
 //!   the configuration in force.
@@ -46,7 +46,7 @@
 //! settings the same way: the law, the gains per axis (`kx_x`, …) and per
 //! joint (`kq_<joint>`, …), `rho`, `pseudo_inverse`, `null_space`,
 //! `torque_limits`, `torque_rate_limit` (`task_space_control::reconfigure`,
-//! `ros::dynamic_reconfigure`).
+//! `ros::reconfigure`).
 //!
 //! `/joint_states` comes in through a `tcpros::DirectSubscriber` and
 //! `/command` goes out through a `tcpros::DirectPublisher`, read and written
@@ -112,17 +112,20 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use super::dynamic_reconfigure::{settings_part, ControllerSettings};
-use super::interactive_marker::TargetHandleServer;
+use super::reconfigure::{settings_part, ControllerSettings};
+use super::target_handle::TargetHandleServer;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
 use crate::control::Controller;
 use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
-use crate::interface::{
-    ee_markers, keep_locked_joints, ControlEndpoint, Refusals, StaleWatch, StateBounds, StepClock, StepGuard, Tick, MARKER_FRAME,
-};
+use crate::node::clock::StepClock;
+use crate::node::endpoint::{ControlEndpoint, Tick};
+use crate::node::input::{Refusals, StateBounds, StepGuard};
+use crate::node::markers::{ee_markers, MARKER_FRAME};
+use crate::node::settings::keep_locked_joints;
+use crate::node::tcpros::{check_joint_state, check_pose_stamped};
+use crate::node::watchdog::StaleWatch;
 use crate::orientation::orientation_error;
-use crate::tcpros_wire::{check_joint_state, check_pose_stamped};
 use crate::Model;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use rosrust_msg::geometry_msgs::{PoseStamped, Vector3Stamped};
@@ -338,7 +341,7 @@ impl Outputs {
 }
 
 /// Reads the parameters again and switches configuration if they changed;
-/// serves dynamic_reconfigure (`ros::dynamic_reconfigure`): a
+/// serves dynamic_reconfigure (`ros::reconfigure`): a
 /// `dynparam set` goes the same way as a `rosparam set`, and the private
 /// params show the values in force.
 struct Reconfigurer {

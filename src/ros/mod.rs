@@ -5,7 +5,7 @@
 //! message conversion, private parameters as text settings, the robot
 //! from `/robot_description`, the display clock, the force arrow. Only ROS
 //! plumbing lives here; the logic is in the rest of the library
-//! ([`crate::interface`], [`crate::sim`], [`crate::experiment`]), which
+//! ([`crate::node`], [`crate::sim`], [`crate::experiment`]), which
 //! builds without this feature.
 //!
 //! The binaries `sim_node` and `controller_node` are one call each:
@@ -16,19 +16,18 @@
 //! }
 //! ```
 
-#![allow(dead_code)]
-
 pub mod controller_node;
-pub mod dynamic_reconfigure;
-pub mod interactive_marker;
+pub mod reconfigure;
 pub mod sim_node;
+pub mod target_handle;
 pub mod tcpros;
 
 use std::collections::BTreeMap;
 use std::io;
 use std::time::{Duration, Instant};
 
-use crate::interface::{check_wrench, force_arrow, MarkerShape, MarkerSpec, Refusals, MARKER_FRAME};
+use crate::node::input::{check_wrench, Refusals};
+use crate::node::markers::{force_arrow, MarkerShape, MarkerSpec, MARKER_FRAME};
 use crate::Model;
 use nalgebra::Vector3;
 use rosrust::{Message, RosMsg};
@@ -147,7 +146,7 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
     Ok(map
         .into_iter()
         .map(|(k, v)| {
-            let text = crate::reconfigure::param_read(&v);
+            let text = crate::node::param_sync::param_read(&v);
             (k, text)
         })
         .collect())
@@ -178,7 +177,7 @@ pub fn load_model(urdf_file: Option<&str>, preset_urdf: Option<&str>, locked: &[
         return file(path, "the exercise's `urdf`");
     }
     rosrust::ros_warn!("{}: no /robot_description parameter; using the built-in UR5", node);
-    build(crate::cli::UR5_URDF, "the built-in UR5")
+    build(crate::model::UR5_URDF, "the built-in UR5")
 }
 
 /// `x` seconds as a Duration, saturating: negative or NaN is zero, more
@@ -226,7 +225,7 @@ impl Every {
 /// last [`take`](Self::take). Refused with a throttled warning and counted:
 /// frames other than "" and `world` (`wrench_frame`), non-finite forces
 /// (`wrench_not_finite`), forces above `~max_wrench` N (`wrench_too_large`,
-/// see `interface::check_wrench`); a message whose bytes are not a whole
+/// see `node::input::check_wrench`); a message whose bytes are not a whole
 /// WrenchStamped is refused by the transport.
 pub struct WrenchInput {
     sub: tcpros::DirectSubscriber<WrenchStamped>,
@@ -240,7 +239,7 @@ pub const DEFAULT_MAX_WRENCH: f64 = 500.0;
 impl WrenchInput {
     /// Subscribes to `/wrench`; forces above `max_wrench` N are refused.
     pub fn new(node: &'static str, max_wrench: f64) -> Result<Self, String> {
-        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", crate::tcpros_wire::check_wrench_stamped)?, node, max_wrench })
+        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", crate::node::tcpros::check_wrench_stamped)?, node, max_wrench })
     }
 
     /// The force that arrived since the last call, if any (the latest
@@ -368,7 +367,7 @@ pub fn option_str(params: &BTreeMap<String, Result<String, String>>, name: &str,
 pub fn option_bool(params: &BTreeMap<String, Result<String, String>>, name: &str, default: bool, node: &str) -> bool {
     match params.get(name) {
         None => default,
-        Some(Ok(s)) => crate::sim::parse_bool(name, s).unwrap_or_else(|e| {
+        Some(Ok(s)) => crate::parse::parse_bool(name, s).unwrap_or_else(|e| {
             rosrust::ros_err!("{}: ~{}: {}; using {}", node, name, e, default);
             default
         }),

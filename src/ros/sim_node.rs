@@ -8,7 +8,7 @@
 //!   model's joint names in order, q, q̇, effort = the torque applied in the
 //!   step that led to this state (zeros at the start); header.stamp = the
 //!   simulated time (step k · dt in whole nanoseconds, see
-//!   `interface::StepClock`), frame_id "";
+//!   `node::clock::StepClock`), frame_id "";
 //! * publishes `/clock` (rosgraph_msgs/Clock) with the same time, so nodes
 //!   with `use_sim_time` follow the simulation;
 //! * takes `/command` (sensor_msgs/JointState, matched by name: position =
@@ -22,7 +22,7 @@
 //! * serves the external force by dynamic_reconfigure (`dynparam set
 //!   /sim_node ...`): `force_on`, `force_magnitude` (N, up to
 //!   `~max_wrench`), `force_direction_x/y/z` (world); a set acts from that
-//!   step on, as a `/wrench` does (`ros::dynamic_reconfigure`).
+//!   step on, as a `/wrench` does (`ros::reconfigure`).
 //!
 //! Modes (`~mode`):
 //!
@@ -51,7 +51,7 @@
 //!
 //! `~stats_file` PATH (for `scripts/bench_ros.sh`): at the end of the run,
 //! write JSON with the steps, the wall-clock time and steps/s, and the
-//! timing of `interface::CycleStats`: per state, the wall time from
+//! timing of `node::cycle_stats::CycleStats`: per state, the wall time from
 //! publishing it to receiving the `/command` stamped like it (p50, p99,
 //! max), and the missed cycles (see there). It records into buffers
 //! allocated before the run, so it adds no allocation to the loop.
@@ -85,12 +85,17 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use super::dynamic_reconfigure::ForceSettings;
+use super::reconfigure::ForceSettings;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
-use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock, StepGuard};
-use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
-use crate::tcpros_wire::check_joint_state;
+use crate::node::clock::StepClock;
+use crate::node::command::JointCommand;
+use crate::node::cycle_stats::CycleStats;
+use crate::node::input::{Refusals, StateBounds, StepGuard};
+use crate::node::sim_setup::{SimSetup, SIM_SETTINGS};
+use crate::node::tcpros::check_joint_state;
+use crate::node::watchdog::Watchdog;
+use crate::sim::{JointImpedance, SimState, Simulator, StepOutcome};
 use crate::Model;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
@@ -222,7 +227,7 @@ struct Sim {
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     wrench: WrenchInput,
-    /// The force as a dynamic_reconfigure server (`ros::dynamic_reconfigure`).
+    /// The force as a dynamic_reconfigure server (`ros::reconfigure`).
     force: ForceSettings,
     bench: Option<Bench>,
     status: rosrust::Publisher<StringMsg>,

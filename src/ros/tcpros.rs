@@ -34,7 +34,7 @@
 //! `/command`) with `DirectPublisher`, and take every topic they subscribe
 //! to (those two, `/wrench`, `~target`) with `DirectSubscriber`, each
 //! message checked against its own length before it is decoded
-//! (`task_space_control::tcpros_wire`); the rest they publish through
+//! (`task_space_control::node::tcpros`); the rest they publish through
 //! rosrust.
 
 use std::collections::{BTreeSet, HashMap};
@@ -47,7 +47,7 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::tcpros_wire::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer, WireError};
+use crate::node::tcpros::{begin_frame, encode_header, finish_frame, read_header, FrameBuffer, WireError};
 use rosrust::Message;
 
 /// What a message's bytes must pass before they are decoded.
@@ -101,7 +101,7 @@ impl<T: Message> DirectSubscriber<T> {
     /// Subscribes to `topic` (an absolute name; command-line remappings
     /// apply) and starts looking for its publishers. Each message must
     /// pass `check` (the message's bytes, without their count) before it is
-    /// decoded (`task_space_control::tcpros_wire::check_joint_state`).
+    /// decoded (`task_space_control::node::tcpros::check_joint_state`).
     pub fn new(topic: &str, check: Check) -> Result<Self, String> {
         let topic = resolve(topic);
         let master_uri = rosrust::api::resolve::master();

@@ -20,10 +20,8 @@
 //! run has diverged).
 
 mod impedance;
-mod setup;
 
 pub use impedance::JointImpedance;
-pub use setup::{parse_bool, SimSetup, Watchdog, SIM_SETTINGS};
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
@@ -359,7 +357,7 @@ mod tests {
     use crate::experiment::LAB_Q0;
 
     fn ur5() -> (Model, Simulator) {
-        let model = crate::cli::load_model(None).unwrap();
+        let model = crate::model::load_model(None).unwrap();
         let frame = model.frame_id("ee_link").unwrap();
         let sim = Simulator::new(&model, frame, SimConfig::default()).unwrap();
         (model, sim)
@@ -443,7 +441,7 @@ mod tests {
 
     #[test]
     fn the_actuators_saturate_with_the_limits_setting() {
-        let model = crate::cli::load_model(None).unwrap();
+        let model = crate::model::load_model(None).unwrap();
         let frame = model.frame_id("ee_link").unwrap();
         let cfg = SimConfig { torque_limits: TorqueLimits::Urdf, ..SimConfig::default() };
         let mut sim = Simulator::new(&model, frame, cfg).unwrap();

@@ -5,11 +5,11 @@
 //! the ROS `sim_node` reads its private parameters; each bad setting is
 //! refused on its own, naming it, and the others still apply.
 
-use super::{JointImpedance, SimConfig};
-use crate::cli::parse_vector;
 use crate::control::TorqueLimits;
 use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
+use crate::parse::parse_vector;
+use crate::sim::{JointImpedance, SimConfig};
 
 /// The settings [`SimSetup::set_value`] knows.
 pub const SIM_SETTINGS: &[&str] =
@@ -196,45 +196,10 @@ impl SimSetup {
     }
 }
 
-/// `true`/`false` (also `1`/`0`), naming the setting on error.
-pub fn parse_bool(name: &str, value: &str) -> Result<bool> {
-    match value.trim() {
-        "true" | "True" | "1" => Ok(true),
-        "false" | "False" | "0" => Ok(false),
-        v => Err(Error::Config(format!("`{name}` takes true or false, got `{v}`"))),
-    }
-}
-
-/// Hold-on-silence for a stream of commands: fresh while the last command
-/// is at most `timeout` seconds old (times in seconds on any monotonic
-/// clock the caller chooses).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Watchdog {
-    /// Longest accepted silence (s).
-    pub timeout: f64,
-    last: Option<f64>,
-}
-
-impl Watchdog {
-    /// A watchdog that has seen nothing yet (so it is not fresh).
-    pub fn new(timeout: f64) -> Self {
-        Self { timeout, last: None }
-    }
-
-    /// A command arrived at `now`.
-    pub fn feed(&mut self, now: f64) {
-        self.last = Some(now);
-    }
-
-    /// Whether a command arrived within the timeout before `now`.
-    pub fn is_fresh(&self, now: f64) -> bool {
-        self.last.is_some_and(|t| now - t <= self.timeout)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::parse::parse_bool;
 
     #[test]
     fn an_exercise_gives_its_start_and_force_and_settings_override_it() {
@@ -278,7 +243,7 @@ mod tests {
 
     #[test]
     fn a_setup_that_does_not_fit_the_model_is_made_safe() {
-        let model = crate::cli::load_model(None).unwrap();
+        let model = crate::model::load_model(None).unwrap();
         let mut s = SimSetup { q0: vec![1.0; 3], kp: vec![1.0, 2.0], frame: "nope".into(), ..SimSetup::default() };
         assert_eq!(s.fit(&model).len(), 3);
         assert_eq!((s.q0, s.kp, s.frame.as_str()), (LAB_Q0.to_vec(), vec![], "ee_link"));
@@ -303,15 +268,5 @@ mod tests {
         assert_eq!(s.lock_joints, vec!["finger2".to_string()]);
         assert!(SimSetup::default().lock_joints.is_empty() && SimSetup::default().urdf.is_none());
         std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn the_watchdog_is_fresh_only_within_its_timeout() {
-        let mut w = Watchdog::new(0.1);
-        assert!(!w.is_fresh(0.0));
-        w.feed(1.0);
-        assert!(w.is_fresh(1.05));
-        assert!(w.is_fresh(1.09));
-        assert!(!w.is_fresh(1.2));
     }
 }

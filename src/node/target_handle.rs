@@ -40,7 +40,7 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
 use crate::experiment::ControlSession;
-use crate::interface::{Rgba, MARKER_FRAME};
+use crate::node::markers::{Rgba, MARKER_FRAME};
 
 /// The handle's marker name.
 pub const HANDLE_NAME: &str = "ee_target";
@@ -650,7 +650,7 @@ mod tests {
     #[test]
     fn the_handle_stands_at_the_reference_then_at_the_goal_of_a_target() {
         use crate::experiment::ExperimentConfig;
-        let model = crate::Model::from_urdf_str(include_str!("../urdf/ur5.urdf")).unwrap();
+        let model = crate::Model::from_urdf_str(crate::model::UR5_URDF).unwrap();
         let config = ExperimentConfig::preset("3.5").unwrap();
         let mut s = ControlSession::new(model, config).unwrap();
         for t in [0.0, 0.3, 1.1] {

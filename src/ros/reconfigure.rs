@@ -20,7 +20,8 @@ use std::sync::{mpsc, Mutex};
 use std::time::Duration;
 
 use crate::experiment::ExperimentConfig;
-use crate::reconfigure::{param_text, ControllerParams, ExternalForce, ParamRead, ParamSpec, ParamSync, ParamValue, ROOT_GROUP};
+use crate::node::param_sync::{param_text, ParamRead, ParamSync};
+use crate::node::reconfigure::{ControllerParams, ExternalForce, ParamSpec, ParamValue, ROOT_GROUP};
 use crate::Model;
 use rosrust_msg::dynamic_reconfigure::{
     BoolParameter, Config, ConfigDescription, DoubleParameter, Group, GroupState, IntParameter, ParamDescription, Reconfigure,

@@ -21,11 +21,11 @@
 use std::time::Instant;
 
 use crate::experiment::ControlSession;
-use crate::interface::Refusals;
-use crate::target_handle::{
+use crate::node::input::Refusals;
+use crate::node::target_handle::{
     handle_pose, handle_spec, HandleFeedback, HandlePose, Publish, TargetHandle, DEFAULT_POSE_RATE, HANDLE_NAMESPACE,
 };
-use crate::tcpros_wire::check_interactive_marker_feedback;
+use crate::node::tcpros::check_interactive_marker_feedback;
 use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg};
 use rosrust_msg::std_msgs::{ColorRGBA, Header};
 use rosrust_msg::visualization_msgs::{
