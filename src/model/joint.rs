@@ -240,53 +240,53 @@ impl Rot3 {
 /// Per-joint constants derived from `Model::joints` and
 /// `Model::jointPlacements` when the model is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointConst {
+pub(crate) struct JointConst {
     /// Rotation of the joint placement, with fast paths.
-    pub pl_rot: Rot3,
+    pub(crate) pl_rot: Rot3,
     /// Translation of the joint placement.
-    pub pl_t: Vector3<f64>,
+    pub(crate) pl_t: Vector3<f64>,
     /// Coordinate index of the joint axis (0, 1, 2), or 3 for a general axis.
-    pub axis_k: usize,
+    pub(crate) axis_k: usize,
     /// Revolute (true) or prismatic.
-    pub revolute: bool,
+    pub(crate) revolute: bool,
     /// Fast-path code: 0 = general; otherwise a revolute joint about
     /// coordinate axis `(code - 1) / 4` whose placement rotation is the
     /// identity (`(code - 1) % 4 == 3`) or about coordinate axis
     /// `(code - 1) % 4`.
-    pub code: u8,
+    pub(crate) code: u8,
     /// Sine and cosine of the placement rotation when it is about a
     /// coordinate axis.
-    pub pl_sc: (f64, f64),
+    pub(crate) pl_sc: (f64, f64),
     /// For a revolute joint whose placement translation lies along one
     /// coordinate axis, that axis (0, 1, 2); 4 when it is zero; otherwise 3.
-    pub t_axis: u8,
+    pub(crate) t_axis: u8,
     /// ±1 when the placement rotation is a quarter turn about a coordinate
     /// axis (sine ±1 and |cosine| < QUARTER_TOL, as parsed from rpy ±π/2), its
     /// sine's sign; otherwise 0. CRBA then rotates by a signed permutation
     /// (the cosine taken as 0: the rotation differs by at most QUARTER_TOL rad, far
     /// below the 1e-9 to which the dynamics match Pinocchio; rpy ±π/2 parses
     /// to cos ≈ 6e-17).
-    pub pl_quarter: f64,
+    pub(crate) pl_quarter: f64,
     /// Fast-path code of the kinematic recursions (forward kinematics and
     /// the joint operations of RNEA, gravity, all terms): see
     /// [`JointConst::kin_code`]. 0 = general.
-    pub kin: u8,
+    pub(crate) kin: u8,
     /// The placement translation: along one coordinate axis only (0, 1,
     /// 2), anywhere (3), or zero (4).
-    pub t_kind: u8,
+    pub(crate) t_kind: u8,
     /// Prismatic joint: the sign of its axis (±e_k) and its direction in
     /// the parent joint frame (placement rotation times the axis).
-    pub pr_sign: f64,
+    pub(crate) pr_sign: f64,
     /// See `pr_sign`.
-    pub pr_dir: Vector3<f64>,
+    pub(crate) pr_dir: Vector3<f64>,
     /// CRBA's fast path for this joint: [`crba_node_index`] of `code`,
     /// quarter turn and `t_axis`, or 0 (none) when `code` is 0.
-    pub crba_node: u8,
+    pub(crate) crba_node: u8,
 }
 
 /// The index of CRBA's fast path for fast-path code `code` (1..=12),
 /// quarter turn `quarter` and translation axis `t_axis` (0..=4).
-pub const fn crba_node_index(code: u8, quarter: bool, t_axis: u8) -> usize {
+pub(crate) const fn crba_node_index(code: u8, quarter: bool, t_axis: u8) -> usize {
     (code as usize * 2 + quarter as usize) * 5 + t_axis as usize
 }
 
@@ -298,7 +298,7 @@ pub(crate) const QUARTER_TOL: f64 = 1e-15;
 
 impl JointConst {
     /// From the joint model and its placement.
-    pub fn new(jm: &JointModel, placement: &Se3) -> JointConst {
+    pub(crate) fn new(jm: &JointModel, placement: &Se3) -> JointConst {
         let pl_rot = Rot3::from_matrix(&placement.rotation);
         let (pl, pl_sc) = match pl_rot {
             Rot3::Identity => (Some(3u8), (0.0, 1.0)),
@@ -368,7 +368,7 @@ impl JointConst {
     /// rotation by θ + q would round differently, and the lab's divergent
     /// runs amplify that). Prismatic along ±e_A with the placement rotation
     /// the identity or about axis P: `22 + 3A + P`. Anything else: 0.
-    pub fn kin_code(jm: &JointModel, pl_rot: &Rot3) -> u8 {
+    pub(crate) fn kin_code(jm: &JointModel, pl_rot: &Rot3) -> u8 {
         let about = match *pl_rot {
             Rot3::Identity => Some((0usize, 0.0, 1.0)),
             Rot3::X(s, c) => Some((0, s, c)),

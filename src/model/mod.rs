@@ -19,7 +19,8 @@ mod urdf;
 
 pub use builtin::{load_model, load_model_locked, UR5_URDF};
 pub use data::Data;
-pub use joint::{crba_node_index, Axis, JointConst, JointKind, JointModel, Rot3};
+pub(crate) use joint::{crba_node_index, JointConst};
+pub use joint::{Axis, JointKind, JointModel, Rot3};
 
 use nalgebra::{DVector, Vector3};
 
