@@ -14,7 +14,8 @@ use nalgebra::Vector3;
 
 use super::crba::crba_from_placements;
 use super::jacobian::{fill_joint_jacobians, fill_world_subspaces};
-use super::kinematics::{act_force, fk_with_joint, inv_motion, with_joint, JointOps, Joints, Kin, FK_ALL};
+use super::joint_ops::{act_force, inv_motion, with_joint, JointOps};
+use super::kinematics::{fk_with_joint, Joints, Kin, FK_ALL};
 use crate::error::Result;
 use crate::model::{Data, Model};
 use crate::spatial::{cross, Force, Motion};

@@ -36,7 +36,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::kinematics::{shift_inertia, with_joint, JointOps};
+use super::joint_ops::{shift_inertia, with_joint, JointOps};
 use crate::error::Result;
 use crate::model::{crba_node_index, tree, Data, JointConst, Model, Rot3};
 use crate::spatial::{sin_cos, Force, OriginInertia, Se3};

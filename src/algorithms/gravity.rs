@@ -7,7 +7,8 @@
 
 use nalgebra::Vector3;
 
-use super::kinematics::{act_force, fk_with_joint, with_joint, JointOps, Joints, Kin, FK_LOCAL};
+use super::joint_ops::{act_force, with_joint, JointOps};
+use super::kinematics::{fk_with_joint, Joints, Kin, FK_LOCAL};
 use crate::error::Result;
 use crate::model::{Data, Model};
 use crate::spatial::{cross, Force, Motion};

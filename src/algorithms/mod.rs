@@ -17,6 +17,7 @@ mod frames;
 mod gravity;
 mod jacobian;
 mod jdot_qdot;
+pub(crate) mod joint_ops;
 pub(crate) mod kinematics;
 mod rnea;
 

@@ -13,7 +13,8 @@
 //! `data.liMi` only in part (the translations, and the rotations of joints
 //! without a revolute fast path; the others go through `data.jsc`).
 
-use super::kinematics::{act_force, fk_with_joint, inv_motion, with_joint, JointOps, Joints, Kin, FK_LOCAL};
+use super::joint_ops::{act_force, inv_motion, with_joint, JointOps};
+use super::kinematics::{fk_with_joint, Joints, Kin, FK_LOCAL};
 use crate::error::Result;
 use crate::model::{Data, Model};
 use crate::spatial::Motion;

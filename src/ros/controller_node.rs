@@ -134,6 +134,10 @@ use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
 
+mod outputs;
+
+use outputs::{Health, Outputs};
+
 const NODE: &str = "controller_node";
 const DEFAULT_EXERCISE: &str = "2.1";
 /// `~state_timeout` when not given (s).
@@ -179,164 +183,6 @@ fn default_torque_limits(params: &Params) -> &'static str {
         "none"
     } else {
         "urdf"
-    }
-}
-
-/// What `~status` reports besides the event: refused inputs and params,
-/// the watchdog, the limits.
-#[derive(Default)]
-struct Health {
-    states: Refusals,
-    inputs: Refusals,
-    params_refused: Vec<String>,
-    stale: bool,
-    stale_periods: u64,
-    resumed: u64,
-    /// In-process simulation: steps refused (the state kept).
-    refused_steps: u64,
-    last_refused_step: Option<String>,
-}
-
-impl Health {
-    /// Keeps the last 20 refused parameters.
-    fn param_refused(&mut self, msg: &str) {
-        if self.params_refused.len() >= 20 {
-            self.params_refused.remove(0);
-        }
-        self.params_refused.push(msg.to_string());
-    }
-
-    fn json(&self, session: &ControlSession) -> serde_json::Value {
-        serde_json::json!({
-            "torque_limits": session.config.limits.torque_limits.to_string(),
-            "torque_limit_stats": session.torque_limiter().stats(),
-            "joint_limits": session.joint_limits().stats(),
-            "stale": self.stale,
-            "stale_periods": self.stale_periods,
-            "resumed": self.resumed,
-            "states_refused": self.states,
-            "inputs_refused": self.inputs,
-            "params_refused": self.params_refused,
-            "refused_steps": self.refused_steps,
-            "last_refused_step": self.last_refused_step,
-        })
-    }
-
-    /// Counts whose change is worth a periodic status.
-    fn counts(&self, session: &ControlSession) -> Counts {
-        let t = session.torque_limiter().stats();
-        let j = session.joint_limits().stats();
-        let sum = |v: &[u64]| v.iter().sum::<u64>();
-        let limits = sum(&t.saturated_steps) + t.rate_limited_steps + sum(&j.position_limit_steps) + sum(&j.velocity_limit_steps);
-        (self.states.total + self.refused_steps, self.inputs.total, self.params_refused.len(), self.stale, limits)
-    }
-}
-
-/// Publishers of what the controller shows.
-struct Outputs {
-    command: DirectPublisher<Exact<JointState>>,
-    tracking: rosrust::Publisher<Exact<Vector3Stamped>>,
-    orientation: rosrust::Publisher<Exact<Vector3Stamped>>,
-    ee_ref: rosrust::Publisher<MarkerArray>,
-    status: rosrust::Publisher<StringMsg>,
-    markers: Every,
-    error_every: u64,
-    ticks: u64,
-    health: Health,
-    periodic: Every,
-    reported: Counts,
-}
-
-type Counts = (u64, u64, usize, bool, u64);
-
-impl Outputs {
-    fn new(params: &Params) -> Result<Self, String> {
-        let adv = |e: rosrust::error::Error, t: &str| format!("cannot advertise {t}: {e}");
-        let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| adv(e, "~status"))?;
-        status.set_latching(true);
-        let every = option_f64(params, "error_every", 10.0, NODE);
-        Ok(Self {
-            command: DirectPublisher::new("/command", 100)?,
-            tracking: rosrust::publish("/tracking_error", 1000).map_err(|e| adv(e, "/tracking_error"))?,
-            orientation: rosrust::publish("/orientation_error", 1000).map_err(|e| adv(e, "/orientation_error"))?,
-            ee_ref: rosrust::publish("/ee_ref", 10).map_err(|e| adv(e, "/ee_ref"))?,
-            status,
-            markers: Every::hz(option_f64(params, "display_rate", 30.0, NODE)),
-            error_every: if every >= 1.0 { every as u64 } else { 1 },
-            ticks: 0,
-            health: Health::default(),
-            periodic: Every::hz(1.0 / option_f64(params, "status_period", 1.0, NODE).max(1e-3)),
-            reported: (0, 0, 0, false, 0),
-        })
-    }
-
-    /// After a tick of `session` on the state stamped `stamp`: the error
-    /// topics every `error_every` ticks, the markers at the display rate.
-    fn after_tick(&mut self, session: &ControlSession, stamp: rosrust::Time) {
-        let limited = session.torque_limiter().last_tick();
-        if limited.saturated || limited.rate_limited {
-            let lim = session.torque_limiter();
-            rosrust::ros_warn_throttle!(
-                5.0,
-                "{}: t = {:.3} s: torque {} ({}; limits {:?} N·m); counted in ~status",
-                NODE,
-                stamp.seconds(),
-                if limited.saturated { "saturated" } else { "rate limited" },
-                session.config.limits.torque_limits,
-                lim.limits()
-            );
-        }
-        let Some(r) = session.last_reference() else { return };
-        let task = &session.task;
-        let six_d = session.config.controller.kind.is_6d();
-        // (A send with nobody listening still wakes the publisher's thread.)
-        if self.ticks % self.error_every == 0 && self.tracking.subscriber_count() + self.orientation.subscriber_count() > 0 {
-            let e = r.position.p - task.p;
-            if let Err(err) = self.tracking.send(Exact(vector3_stamped(stamp, &e))) {
-                rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /tracking_error: {}", NODE, err);
-            }
-            if six_d {
-                let eo = orientation_error(&task.R, &r.orientation.R);
-                let _ = self.orientation.send(Exact(vector3_stamped(stamp, &eo)));
-            }
-        }
-        self.ticks += 1;
-        if self.markers.due() {
-            let specs = ee_markers(&task.p, &r.position.p, six_d.then_some(&r.orientation.R));
-            if let Err(err) = self.ee_ref.send(marker_array(&specs, stamp)) {
-                rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /ee_ref: {}", NODE, err);
-            }
-        }
-    }
-
-    fn status(&mut self, event: &str, t: f64, session: &ControlSession, message: &str) {
-        self.reported = self.health.counts(session);
-        let json = serde_json::json!({
-            "event": event,
-            "t": t,
-            "controller": session.controller_name(),
-            "exercise": session.config.exercise,
-            "message": message,
-            "config": session.config,
-            "health": self.health.json(session),
-        });
-        if let Err(e) = self.status.send(StringMsg { data: json.to_string() }) {
-            rosrust::ros_warn!("{}: cannot publish ~status: {}", NODE, e);
-        }
-    }
-
-    /// Event `health`, at most every `~status_period` s (1) and only when
-    /// a count changed since the last status.
-    fn health_if_changed(&mut self, t: f64, session: &ControlSession) {
-        if self.health.counts(session) != self.reported && self.periodic.due() {
-            self.status("health", t, session, "");
-        }
-    }
-
-    /// Logs a refused parameter and reports it in `~status`.
-    fn param_refused(&mut self, t: f64, session: &ControlSession, msg: &str) {
-        self.health.param_refused(msg);
-        self.status("refused", t, session, msg);
     }
 }
 
