@@ -144,6 +144,8 @@
 //!
 //! `examples/cartesian_impedance.rs` is a complete law written this way.
 #![allow(non_snake_case)]
+// `!(x > 0.0)` is how a NaN goes to the refusing branch, throughout.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(missing_docs)]
 
 pub mod algorithms;

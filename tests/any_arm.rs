@@ -63,6 +63,7 @@ fn no_lab_preset_on_the_ur5_warns() {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // the Panda's ready posture as written to 6 digits
 fn a_joint_damping_just_above_the_step_bound_diverges_in_the_simulator_and_just_below_settles() {
     // The scalar loop of the bound on the real arm: gravity compensation
     // and a damping on the wrist joint alone, the other joints free.

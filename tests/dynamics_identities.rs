@@ -201,16 +201,16 @@ fn aba_inverts_rnea() {
             rnea(&model, &mut data, &q, &v, &a).unwrap();
             let tau = data.tau.clone();
             aba(&model, &mut data, &q, &v, tau.as_slice()).unwrap();
-            for k in 0..model.nv {
-                assert!((data.ddq[k] - a[k]).abs() < 1e-8, "{name}: ddq[{k}] {} vs a {}", data.ddq[k], a[k]);
+            for (k, ak) in a.iter().enumerate() {
+                assert!((data.ddq[k] - ak).abs() < 1e-8, "{name}: ddq[{k}] {} vs a {ak}", data.ddq[k]);
             }
             // And the other way: rnea(q, v, aba(q, v, τ)) = τ.
             let t = rng.vec(model.nv, -20.0, 20.0);
             aba(&model, &mut data, &q, &v, &t).unwrap();
             let ddq = data.ddq.clone();
             rnea(&model, &mut data, &q, &v, ddq.as_slice()).unwrap();
-            for k in 0..model.nv {
-                assert!((data.tau[k] - t[k]).abs() < 1e-8 * t[k].abs().max(1.0), "{name}: tau[{k}]");
+            for (k, tk) in t.iter().enumerate() {
+                assert!((data.tau[k] - tk).abs() < 1e-8 * tk.abs().max(1.0), "{name}: tau[{k}]");
             }
         }
     }

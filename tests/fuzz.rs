@@ -612,6 +612,9 @@ fn list(v: &[f64]) -> String {
     v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",")
 }
 
+/// A check of a configuration.
+type ConfigCheck = Box<dyn Fn(&ExperimentConfig) -> bool>;
+
 proptest! {
     #![proptest_config(config(256))]
 
@@ -620,7 +623,7 @@ proptest! {
     #[test]
     fn valid_settings_take_effect(v in valid()) {
         let mut cfg = ExperimentConfig::preset("2.1").unwrap();
-        let (assignment, check): (String, Box<dyn Fn(&ExperimentConfig) -> bool>) = match v.clone() {
+        let (assignment, check): (String, ConfigCheck) = match v.clone() {
             Valid::Gain(g, x) => (format!("{g}={x:?}"), Box::new(move |c| gain(c, g) == [x; 3])),
             Valid::Gain3(g, x) => (format!("{g}={}", list(&x)), Box::new(move |c| gain(c, g) == x)),
             Valid::Q0(q) => (format!("q0={}", list(&q)), Box::new(move |c| c.q0 == q.to_vec())),

@@ -40,7 +40,8 @@ type Claim = Result<(), String>;
 /// `ensure!(cond, "reason {}", x)`: return `Err(reason)` unless `cond`.
 macro_rules! ensure {
     ($cond:expr, $($fmt:tt)+) => {
-        if !($cond) {
+        let holds: bool = $cond;
+        if !holds {
             return Err(format!($($fmt)+));
         }
     };

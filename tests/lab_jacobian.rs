@@ -73,6 +73,7 @@ fn ee_pose_and_gravity_at_lab_q0_match_locosim() {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // 3.14159265: the URDF's limit as written, not π
 fn ur5_limits_come_from_the_urdf() {
     let model = Model::from_urdf_file(repo_path("urdf/ur5.urdf")).unwrap();
     assert_eq!(model.nv, 6);

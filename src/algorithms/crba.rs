@@ -63,7 +63,7 @@ impl Crb {
         Crb { m: y[0], h: [y[1], y[2], y[3]], I: [y[4], y[5], y[6], y[7], y[8], y[9]] }
     }
     #[inline(always)]
-    fn to_origin(&self) -> OriginInertia {
+    fn origin_inertia(&self) -> OriginInertia {
         let I = &self.I;
         OriginInertia {
             m: self.m,
@@ -468,7 +468,7 @@ fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut
 #[allow(clippy::too_many_arguments)]
 fn node_general(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], mut out: MOut, yp: &mut Crb) {
     let jm = &model.joints[i];
-    let y = Y.to_origin();
+    let y = Y.origin_inertia();
     let X = &liMi[i];
     let F = y.mul_motion(&jm.motion_subspace());
     let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
@@ -598,9 +598,9 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             continue;
         }
         if flow & tree::MEM_FIRST != 0 {
-            data.Ycrb[p] = share.to_origin();
+            data.Ycrb[p] = share.origin_inertia();
         } else {
-            data.Ycrb[p].add_assign(&share.to_origin());
+            data.Ycrb[p].add_assign(&share.origin_inertia());
         }
     }
     Ok(())

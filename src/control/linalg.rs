@@ -63,6 +63,7 @@ impl Cholesky {
     }
 
     /// Solves M x = b in place (b ← x).
+    #[allow(clippy::needless_range_loop)] // the triangular solves read as the maths
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.l.nrows();
         for i in 0..n {

@@ -275,7 +275,7 @@ mod tests {
         // Refused: a missing joint, a short field, NaN; the last torques stay.
         let tau = ep.torque().to_vec();
         let q = ep.q().to_vec();
-        assert!(ep.on_state(clock.stamp_nanos(300), &joints[..5].to_vec(), &q[..5], &q[..5]).is_err());
+        assert!(ep.on_state(clock.stamp_nanos(300), &joints[..5], &q[..5], &q[..5]).is_err());
         assert!(ep.on_state(clock.stamp_nanos(300), &joints, &q, &q[..5]).is_err());
         let mut bad = q.clone();
         bad[2] = f64::NAN;

@@ -47,7 +47,7 @@ pub fn ee_markers(p: &Vector3<f64>, p_des: &Vector3<f64>, R_des: Option<&Matrix3
     ];
     if let Some(R) = R_des {
         let colors: [Rgba; 3] = [[1.0, 0.0, 0.0, 1.0], [0.0, 1.0, 0.0, 1.0], [0.0, 0.0, 1.0, 1.0]];
-        for k in 0..3 {
+        for (k, color) in colors.into_iter().enumerate() {
             let tip = p_des + R.column(k) * 0.1;
             out.push(MarkerSpec {
                 id: 2 + k as i32,
@@ -55,7 +55,7 @@ pub fn ee_markers(p: &Vector3<f64>, p_des: &Vector3<f64>, R_des: Option<&Matrix3
                 shape: MarkerShape::Arrow,
                 points: [*p_des, tip],
                 scale: [0.01, 0.02, 0.02],
-                color: colors[k],
+                color,
             });
         }
     }

@@ -289,7 +289,7 @@ impl ArrowDisplay {
     pub fn update(&mut self, stamp: rosrust::Time, force: &Vector3<f64>, position: impl FnOnce() -> Option<Vector3<f64>>) {
         let on = force.norm() > 0.0;
         let msg = if on {
-            if !(self.every.due() || !self.shown) {
+            if !self.every.due() && self.shown {
                 return;
             }
             let Some(p) = position() else { return };

@@ -510,7 +510,7 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
     let mut holding = true;
     rosrust::ros_info!("{}: realtime run at {:.0} Hz", NODE, 1.0 / s.sim.config.dt);
     s.publish();
-    while rosrust::is_ok() && !opts.steps.is_some_and(|n| s.step >= n) {
+    while rosrust::is_ok() && opts.steps.is_none_or(|n| s.step < n) {
         let lateness = Instant::now().saturating_duration_since(deadline);
         take_commands(s, commands, &mut watchdog, origin, None);
         s.step_starts(lateness);

@@ -74,7 +74,7 @@ fn marker_msg(pose: &HandlePose) -> InteractiveMarker {
             InteractiveMarkerControl {
                 name: c.name.to_string(),
                 orientation: Quaternion { x, y, z, w },
-                orientation_mode: InteractiveMarkerControl::INHERIT as u8,
+                orientation_mode: InteractiveMarkerControl::INHERIT,
                 interaction_mode: c.interaction.mode(),
                 always_visible: c.sphere.is_some(),
                 markers,
@@ -175,11 +175,11 @@ impl TargetHandleServer {
                 pose: self.marker.pose.clone(),
                 name: self.marker.name.clone(),
             };
-            self.publish_update(InteractiveMarkerUpdate::UPDATE as u8, vec![pose]);
+            self.publish_update(InteractiveMarkerUpdate::UPDATE, vec![pose]);
             self.publish_init();
         }
         if keep_alive.is_some() {
-            self.publish_update(InteractiveMarkerUpdate::KEEP_ALIVE as u8, Vec::new());
+            self.publish_update(InteractiveMarkerUpdate::KEEP_ALIVE, Vec::new());
         }
     }
 

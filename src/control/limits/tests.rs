@@ -227,6 +227,7 @@ fn the_wrapper_limits_any_law_and_a_switch_is_bumpless() {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // 3.14159265: the URDF's limit as written, not π
 fn the_monitor_counts_steps_beyond_the_urdf_position_and_velocity_limits() {
     let model = ur5();
     let mut m = JointLimitMonitor::new(&model);

@@ -111,7 +111,7 @@ impl Outputs {
         let task = &session.task;
         let six_d = session.config.controller.kind.is_6d();
         // (A send with nobody listening still wakes the publisher's thread.)
-        if self.ticks % self.error_every == 0 && self.tracking.subscriber_count() + self.orientation.subscriber_count() > 0 {
+        if self.ticks.is_multiple_of(self.error_every) && self.tracking.subscriber_count() + self.orientation.subscriber_count() > 0 {
             let e = r.position.p - task.p;
             if let Err(err) = self.tracking.send(Exact(vector3_stamped(stamp, &e))) {
                 rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /tracking_error: {}", NODE, err);
