@@ -2,6 +2,7 @@
 //! record what happened.
 //!
 //! * [`config`] — exercise presets (YAML, built in) and `--set` overrides.
+//! * [`settings`] — the `--set` names as data: what each takes and changes.
 //! * [`session`] — controller + references ticked from joint states,
 //!   switchable at run time (shared by the runner and the ROS node).
 //! * [`runner`] — the closed loop controller + simulator, step by step.
@@ -23,6 +24,7 @@ pub mod plot;
 pub mod report;
 pub mod runner;
 pub mod session;
+pub mod settings;
 pub mod step_check;
 
 pub use config::{ExperimentConfig, LAB_Q0, LOCOSIM_Q0, PRESETS};
