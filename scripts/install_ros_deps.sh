@@ -1,54 +1,113 @@
 #!/usr/bin/env bash
-# Install the Debian 12 packages the ROS side of task_space_control needs:
-# roslaunch/rostest/rospy, the message definitions rosrust_msg builds from,
-# robot_state_publisher, and the command-line tools the tests use.
+# Install the Debian 12 packages of the dependencies package.xml names:
+# the message definitions rosrust_msg builds from, roslaunch, rostest,
+# robot_state_publisher, dynamic_reconfigure and the rest.
 #
 #   scripts/install_ros_deps.sh          core (build the nodes, launch, rostest)
 #   scripts/install_ros_deps.sh --rviz   core + RViz, joint_state_publisher_gui and
 #                                        the headless display and screenshot tools
 #                                        scripts/rviz_screenshot.sh uses
+#   scripts/install_ros_deps.sh --check  only check that package.xml and the
+#                                        table below agree
 #
-# Idempotent: when every package is already installed it does nothing;
-# otherwise it runs apt-get update, then apt-get install. Runs apt-get through
-# sudo when not root.
+# Every dependency in package.xml has a row in the table below, and every
+# row is a dependency of package.xml: the script stops with an error naming
+# the one that has no match. Idempotent: when every package is already
+# installed it does nothing; otherwise it runs apt-get update, then apt-get
+# install. Runs apt-get through sudo when not root.
 set -euo pipefail
 
-core=(
-  python3-roslaunch python3-rosmaster python3-rostest python3-rosunit
-  python3-rospy python3-rosparam python3-rostopic python3-rosnode
-  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-visualization-msgs
-  ros-rosgraph-msgs
-  python3-std-msgs python3-geometry-msgs python3-sensor-msgs
-  python3-visualization-msgs
-  ros-robot-state-publisher
-  # panda.launch: the locked fingers added for the display (panda_launch.test)
-  joint-state-publisher
-  # `rostopic hz /tf` and tf message introspection
-  ros-tf2-msgs python3-tf2-msgs
-  # dynamic_reconfigure: the messages the nodes' servers are built from, and
-  # the reference client (dynparam, dynamic_reconfigure.client) the tests use
-  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  # `dynparam list` (it finds the servers through rosservice)
-  python3-rosservice
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+# package.xml's name -> the Debian 12 packages that provide it (the message
+# definitions for the build and the Python modules for rospy; "" for one
+# that does not come from Debian).
+declare -A debian=(
+  [std_msgs]="ros-std-msgs python3-std-msgs"
+  [geometry_msgs]="ros-geometry-msgs python3-geometry-msgs"
+  [sensor_msgs]="ros-sensor-msgs python3-sensor-msgs"
+  [visualization_msgs]="ros-visualization-msgs python3-visualization-msgs"
+  [rosgraph_msgs]="ros-rosgraph-msgs python3-rosgraph-msgs"
+  # the .msg/.srv files (Debian ships them in this -dev package) and the
+  # Python client with dynparam
+  [dynamic_reconfigure]="libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure"
+  [roslaunch]="python3-roslaunch"
+  [robot_state_publisher]="ros-robot-state-publisher"
+  [joint_state_publisher]="joint-state-publisher"
+  [rospy]="python3-rospy"
+  [roslib]="python3-roslib"
+  [tf2_msgs]="ros-tf2-msgs python3-tf2-msgs"
+  [rviz]="rviz"
+  [joint_state_publisher_gui]="joint-state-publisher-gui"
+  [python_qt_binding]="python3-python-qt-binding"
+  # pip: scripts/install_robot_data.sh
+  [example_robot_descriptions]=""
+  [rostest]="python3-rostest"
+  [rosunit]="python3-rosunit"
+  [rosgraph]="python3-rosgraph"
+  [rosmaster]="python3-rosmaster"
+  [rosservice]="python3-rosservice"
+  [python3-rospkg]="python3-rospkg"
+  [python3-yaml]="python3-yaml"
 )
-rviz_extras=(
-  rviz joint-state-publisher-gui
-  # headless display, screenshots, software OpenGL, a font for RViz's labels
-  xvfb x11-apps imagemagick libgl1-mesa-dri fonts-dejavu-core
-)
+# The dependencies installed only with --rviz (RViz and the GUI sliders).
+rviz_deps=(rviz joint_state_publisher_gui python_qt_binding)
+# Not dependencies of the package: the headless display, screenshots,
+# software OpenGL and a font for RViz's labels (scripts/rviz_screenshot.sh).
+rviz_tools=(xvfb x11-apps imagemagick libgl1-mesa-dri fonts-dejavu-core)
 
 usage() {
-  sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'
 }
 
-packages=("${core[@]}")
+rviz=0
+check_only=0
 for arg in "$@"; do
   case "$arg" in
-    --rviz) packages+=("${rviz_extras[@]}") ;;
+    --rviz) rviz=1 ;;
+    --check) check_only=1 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "install_ros_deps.sh: unknown option $arg" >&2; usage >&2; exit 2 ;;
   esac
 done
+
+# The dependencies package.xml names (<depend>, <build_depend>,
+# <exec_depend>, <test_depend>, ...), one per line.
+deps="$(sed -n 's/^ *<\([a-z_]*depend\)>\([^<]*\)<\/\1>.*$/\2/p' "$repo/package.xml" | sort -u)"
+if [ -z "$deps" ]; then
+  echo "install_ros_deps.sh: no dependency found in $repo/package.xml" >&2
+  exit 1
+fi
+bad=0
+while IFS= read -r dep; do
+  if [ -z "${debian[$dep]+set}" ]; then
+    echo "install_ros_deps.sh: package.xml depends on $dep, which has no row in this script's table" >&2
+    bad=1
+  fi
+done <<< "$deps"
+for dep in "${!debian[@]}"; do
+  if ! grep -qx -- "$dep" <<< "$deps"; then
+    echo "install_ros_deps.sh: the table has a row for $dep, which package.xml does not depend on" >&2
+    bad=1
+  fi
+done
+[ "$bad" = 0 ] || exit 1
+if [ "$check_only" = 1 ]; then
+  echo "install_ros_deps.sh: package.xml's $(wc -l <<< "$deps") dependencies and the table agree"
+  exit 0
+fi
+
+packages=()
+while IFS= read -r dep; do
+  if [ "$rviz" = 0 ] && [[ " ${rviz_deps[*]} " == *" $dep "* ]]; then
+    continue
+  fi
+  # shellcheck disable=SC2206 # a row is a space-separated list
+  packages+=(${debian[$dep]})
+done <<< "$deps"
+if [ "$rviz" = 1 ]; then
+  packages+=("${rviz_tools[@]}")
+fi
 
 missing=()
 for p in "${packages[@]}"; do
