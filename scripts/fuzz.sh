@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The long fuzzing run: every property of tests/fuzz.rs with PROPTEST_CASES
+# The long fuzzing run: every property of tests/integration/fuzz.rs with PROPTEST_CASES
 # cases (default 20000; `cargo test` runs 64-256 each). A failure prints the
 # minimal failing input and exits non-zero.
 #
@@ -10,5 +10,5 @@ cd "$(dirname "$0")/.."
 export PROPTEST_CASES="${PROPTEST_CASES:-20000}"
 echo "fuzz: ${PROPTEST_CASES} cases per property"
 start=$(date +%s)
-cargo test --release --test fuzz -- --test-threads="${FUZZ_THREADS:-1}" "$@"
+cargo test --release --test integration -- fuzz:: --test-threads="${FUZZ_THREADS:-1}" "$@"
 echo "fuzz: ${PROPTEST_CASES} cases per property passed in $(( $(date +%s) - start )) s"
