@@ -118,7 +118,20 @@ fn readme_run_3_6_with_the_svd_pseudo_inverse() {
     let m = metrics(&dir, "3.6");
     assert!(m["steps"].as_u64().unwrap() > 0);
     assert!(dir.join("3.6/orientation_error.png").is_file());
+    // The setting takes effect: with the damped inverse and the same rho,
+    // the run is another one (its log, and its orientation error).
+    let damped = tmpdir("svd_damped");
+    ok(&["run", "3.6", "--set", "pseudo_inverse=damped", "--set", "rho=1e-6"], Some(&damped));
+    let log = |d: &Path| std::fs::read_to_string(d.join("3.6/log.csv")).unwrap();
+    let (svd_log, damped_log) = (log(&dir), log(&damped));
+    assert_eq!(svd_log.lines().count(), damped_log.lines().count(), "both runs log every step");
+    assert_ne!(svd_log, damped_log, "pseudo_inverse=svd gives the damped inverse's log");
+    let rms = |m: &serde_json::Value| m["orientation_error"]["norm"]["rms"].as_f64().unwrap();
+    let (svd_rms, damped_rms) = (rms(&m), rms(&metrics(&damped, "3.6")));
+    assert!(svd_rms.is_finite() && damped_rms.is_finite(), "{svd_rms} {damped_rms}");
+    assert_ne!(svd_rms, damped_rms, "pseudo_inverse=svd: the same orientation error RMS as damped");
     let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&damped);
 }
 
 #[test]

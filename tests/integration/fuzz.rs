@@ -20,10 +20,13 @@ use task_space_control::tcpros_wire::{
 };
 use task_space_control::{Error, Model};
 
-/// `cases` per property unless `PROPTEST_CASES` says otherwise.
+/// `cases` per property unless `PROPTEST_CASES` says otherwise. A failing
+/// case's seed is appended to tests/proptest-regressions/fuzz.txt
+/// (proptest's default place for this file), and every run replays the
+/// seeds there before new cases: commit the line it adds.
 fn config(cases: u32) -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(cases);
-    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+    ProptestConfig { cases, ..ProptestConfig::default() }
 }
 
 // ---------------------------------------------------------------- TCPROS

@@ -16,7 +16,7 @@
 //! 0.5 s (t ∈ [4.5, 5)); `|e|` is the Euclidean norm of the position error,
 //! `|eo|` of the world-frame angle-axis orientation error (`eo_*` columns).
 //! Runs with `release` take a few seconds in all:
-//! `cargo test --release --test lab_claims`.
+//! `cargo test --release --test integration lab_claims::`.
 
 use std::f64::consts::PI;
 

@@ -25,7 +25,7 @@ fn check_robot(fixture_name: &str) {
     let urdf = match fx.urdf.strip_prefix("example-robot-data:") {
         Some(rel) => {
             let Some(dir) = robot_data::robot_data().filter(|d| d.join(rel).is_file()) else {
-                eprintln!("SKIPPED {fixture_name}: example-robot-data is not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+                robot_data::missing(fixture_name);
                 return;
             };
             let version = fx.example_robot_data_version.as_deref().expect("version recorded");

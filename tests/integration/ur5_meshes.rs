@@ -90,7 +90,7 @@ const OURS: &str = "package://example_robot_descriptions/";
 #[test]
 fn the_visuals_are_ur_descriptions_meshes_placed_as_ur_description_places_them() {
     let Some(data) = robot_data() else {
-        eprintln!("SKIPPED visuals against ur_description: example-robot-data is not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+        robot_data::missing("visuals against ur_description");
         return;
     };
     let theirs = urdf_rs::read_file(data.join("robots/ur_description/urdf/ur5_robot.urdf")).expect("ur_description's ur5_robot.urdf");
@@ -134,9 +134,7 @@ fn the_visuals_are_ur_descriptions_meshes_placed_as_ur_description_places_them()
 #[test]
 fn the_package_xml_of_robot_data_names_the_package_the_description_uses() {
     let Some(data) = robot_data() else {
-        eprintln!(
-            "SKIPPED package.xml of example-robot-data: not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)"
-        );
+        robot_data::missing("package.xml of example-robot-data");
         return;
     };
     let xml = std::fs::read_to_string(data.join("package.xml")).unwrap();

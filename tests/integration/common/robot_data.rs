@@ -1,7 +1,9 @@
 //! Where example-robot-data is (`pip install example-robot-data`, done by
 //! `scripts/install_robot_data.sh`, which `scripts/test.sh` calls): the
 //! `EXAMPLE_ROBOT_DATA` environment variable, or the folder the script
-//! prints. Tests that need it skip, saying so, when it is missing.
+//! prints. Tests that need it skip, saying so, when it is missing; under
+//! `CI=true` (scripts/test.sh in CI) a missing example-robot-data fails
+//! them instead, so that CI cannot pass without the Panda's checks.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -22,12 +24,25 @@ pub fn robot_data() -> Option<PathBuf> {
     .clone()
 }
 
-/// The Panda URDF of example-robot-data, or `None` after printing why the
-/// calling test is skipped.
+/// Says that `what` is skipped because example-robot-data is missing (a
+/// `SKIPPED` line on stderr), or, under `CI=true`, fails the calling test
+/// with that message.
+#[track_caller]
+pub fn missing(what: &str) {
+    let why = format!("{what}: example-robot-data is not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("{why}; with CI=true that is a failure, not a skip");
+    }
+    eprintln!("SKIPPED {why}");
+}
+
+/// The Panda URDF of example-robot-data, or `None` after [`missing`] said
+/// why the calling test is skipped (under `CI=true`, a failure).
+#[track_caller]
 pub fn panda_urdf(test: &str) -> Option<PathBuf> {
     let p = robot_data().map(|d| d.join("robots/panda_description/urdf/panda.urdf")).filter(|p| p.is_file());
     if p.is_none() {
-        eprintln!("SKIPPED {test}: example-robot-data is not installed (run scripts/install_robot_data.sh, or set EXAMPLE_ROBOT_DATA)");
+        missing(test);
     }
     p
 }
