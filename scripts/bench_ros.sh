@@ -69,6 +69,11 @@ exercise="${EXERCISE:-2.1}"
 tsc_script=bench_ros.sh
 # shellcheck source=ros_procs.sh
 source "$repo/scripts/ros_procs.sh"
+# The figures are the release build's: scripts/test.sh links its `ci`
+# build instead (scripts/build_ros.sh --profile ci).
+if [ "$(readlink -f "$bin/sim_node")" != "$(readlink -f "$target/release/sim_node")" ]; then
+  fail "$bin/sim_node is not the release build ($(readlink -f "$bin/sim_node")); run scripts/build_ros.sh"
+fi
 load_start="$(uptime)"
 urdf="$repo/urdf/ur5.urdf"
 # Private parameters stay on the master after a node ends: each run has its

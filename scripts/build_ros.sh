@@ -9,7 +9,11 @@
 # `source setup.bash` puts <target>/devel on CMAKE_PREFIX_PATH; roslaunch
 # looks in <ws>/lib/<pkg>/ of such workspaces before it searches the package
 # folder, so `<node pkg="task_space_control" type="sim_node">` always runs
-# the release binary, never a stale target/debug one.
+# the binary built here, never a stale target/debug one.
+#
+#   scripts/build_ros.sh                  the release build
+#   scripts/build_ros.sh --profile ci     the build scripts/test.sh tests (the
+#                                         links then point into <target>/ci/)
 #
 # <target> is $CARGO_TARGET_DIR, or target/ in the repository.
 # Extra arguments go to cargo (for example --locked or -j1).
@@ -28,7 +32,21 @@ cd "$repo"
 
 # Cargo prints one JSON line per artifact on stdout; compiler messages still
 # go to the terminal. The executables built are exactly the binaries to link.
-json="$(cargo build --release --features ros --bins --examples \
+# The profile: release unless the arguments name one (--profile NAME,
+# --profile=NAME); its binaries are in <target>/NAME (release: release).
+profile=release
+profile_args=(--release)
+args=("$@")
+for ((i = 0; i < ${#args[@]}; i++)); do
+  case "${args[i]}" in
+    --profile) profile="${args[i + 1]:?build_ros.sh: --profile needs a name}"; profile_args=() ;;
+    --profile=*) profile="${args[i]#--profile=}"; profile_args=() ;;
+    --release|-r) profile_args=() ;;
+  esac
+done
+[ "$profile" = dev ] && profile=debug
+
+json="$(cargo build "${profile_args[@]}" --features ros --bins --examples \
   --message-format=json-render-diagnostics "$@")"
 
 executables="$(printf '%s\n' "$json" \
@@ -48,8 +66,8 @@ find "$lib" -maxdepth 1 -type l -delete
 
 while IFS= read -r exe; do
   name="$(basename "$exe")"
-  if [ "$exe" -ef "$target/release/$name" ]; then
-    ln -s "../../../release/$name" "$lib/$name"
+  if [ "$exe" -ef "$target/$profile/$name" ]; then
+    ln -s "../../../$profile/$name" "$lib/$name"
   else
     ln -s "$exe" "$lib/$name"
   fi

@@ -5,48 +5,135 @@
 #
 # 1. installs what the tests need on a fresh Debian 12 machine: Debian's ROS 1
 #    packages and a font for the plots (apt-get, as root or through sudo),
-#    and example-robot-data, the UR5's meshes (pip);
-# 2. runs every Rust test (dynamics against Pinocchio fixtures, identities,
-#    the lab's claims, the runner), which need no ROS;
-# 3. builds the ROS nodes, runs every rostest in tests/ros/ and a 60 s soak
-#    of the realtime pair (scripts/soak.sh: no non-finite value, both nodes
-#    up to the end).
+#    and example-robot-data, the UR5's meshes and the Panda (pip);
+# 2. gates: `cargo fmt --check`; clippy on every target with warnings as
+#    errors, and the docs with rustdoc's warnings as errors, each without
+#    and with the `ros` feature;
+# 3. runs every Rust test (dynamics against Pinocchio fixtures, identities,
+#    the lab's claims, the runner, the nodes' logic), which need no ROS;
+# 4. links the ROS nodes of that same build (scripts/build_ros.sh), runs
+#    every rostest in tests/ros/ and a 60 s soak of the realtime pair
+#    (scripts/soak.sh: no non-finite value, both nodes up to the end).
 #
-# TSC_SKIP_ROS=1 skips step 3 (and the ROS part of step 1).
+# Steps 3 and 4 share one build: the `ci` profile of Cargo.toml (release's
+# optimisation without what only the benchmarks need; the same results bit
+# for bit) with the `ros` feature. A failed gate or test does not stop the
+# run: everything runs, and the exit status says whether all passed. At the
+# end it prints each phase's time and outcome.
+#
+# TSC_SKIP_ROS=1 skips step 4 and the ROS part of steps 1-3 (the build is
+# then without `ros`). With CI=true, a test that needs example-robot-data
+# fails when it is missing instead of skipping.
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$repo"
 
-echo "=== installing system packages"
-if [ "${TSC_SKIP_ROS:-0}" != 1 ]; then
-  scripts/install_ros_deps.sh
+ros=1
+[ "${TSC_SKIP_ROS:-0}" = 1 ] && ros=0
+profile=(--profile ci)
+features=()
+[ "$ros" = 1 ] && features=(--features ros)
+
+# Phases: `check NAME CMD...` runs one; its time and outcome go in the
+# table printed at the end (on any exit). A failed check does not stop the
+# run: the gates, the tests and the rostests all run and the exit status
+# is non-zero if any failed. `must NAME CMD...` is a phase that the rest
+# needs: its failure ends the run.
+phase_names=()
+phase_secs=()
+phase_results=()
+failures=()
+check() {
+  local name=$1 t0=$SECONDS rc=0
+  shift
+  echo "=== $name"
+  "$@" || rc=$?
+  phase_names+=("$name")
+  phase_secs+=($((SECONDS - t0)))
+  if [ "$rc" -eq 0 ]; then
+    phase_results+=(ok)
+  else
+    phase_results+=("FAILED ($rc)")
+    failures+=("$name")
+    echo "test.sh: $name FAILED (exit status $rc)" >&2
+  fi
+  return "$rc"
+}
+must() {
+  check "$@" || exit 1
+}
+print_phase_times() {
+  local status=$? i
+  echo "=== phase times, load average $(uptime | sed 's/.*load average: //') (1, 5, 15 min), $(nproc) cores"
+  for i in "${!phase_names[@]}"; do
+    printf '%6d s  %-8s  %s\n' "${phase_secs[i]}" "${phase_results[i]}" "${phase_names[i]}"
+  done
+  printf '%6d s  total\n' "$SECONDS"
+  if [ "${#failures[@]}" -gt 0 ]; then
+    echo "test.sh: FAILED: $(printf '%s; ' "${failures[@]}")"
+  elif [ "$status" -ne 0 ]; then
+    echo "test.sh: FAILED (exit status $status)"
+  fi
+}
+trap print_phase_times EXIT
+
+# (A function run by `check` is in an `||` list, where `set -e` does not
+# act: each step says itself when it fails.)
+install_system_packages() {
+  if [ "$ros" = 1 ]; then
+    scripts/install_ros_deps.sh || return
+  fi
+  if ! dpkg-query -W -f='${db:Status-Status}\n' fonts-dejavu-core 2>/dev/null | grep -qx installed; then
+    local sudo=()
+    [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+    "${sudo[@]}" apt-get update -qq || true
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends fonts-dejavu-core || \
+      echo "test.sh: fonts-dejavu-core not installed; plots will have no text" >&2
+  fi
+}
+must "installing system packages" install_system_packages
+
+# example-robot-data (pip): the Panda tests read its URDF; the UR5 mesh
+# tests and tests/ros/meshes.test, ur_description's UR5 meshes.
+robot_data() {
+  EXAMPLE_ROBOT_DATA="$(scripts/install_robot_data.sh)" && export EXAMPLE_ROBOT_DATA
+}
+must "example-robot-data (pip)" robot_data
+
+must "cargo fetch" cargo fetch --locked
+
+check "cargo fmt --check" cargo fmt --check || true
+check "cargo clippy --all-targets -D warnings" cargo clippy --locked --all-targets -- -D warnings || true
+if [ "$ros" = 1 ]; then
+  check "cargo clippy --all-targets --features ros -D warnings" cargo clippy --locked --all-targets --features ros -- -D warnings || true
 fi
-if ! dpkg-query -W -f='${db:Status-Status}\n' fonts-dejavu-core 2>/dev/null | grep -qx installed; then
-  sudo=()
-  [ "$(id -u)" -ne 0 ] && sudo=(sudo)
-  "${sudo[@]}" apt-get update -qq || true
-  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends fonts-dejavu-core || \
-    echo "test.sh: fonts-dejavu-core not installed; plots will have no text" >&2
+check "cargo doc -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps || true
+if [ "$ros" = 1 ]; then
+  check "cargo doc --features ros -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps --features ros || true
 fi
 
-# example-robot-data (pip): the Panda tests read its URDF; tests/ur5_meshes.rs
-# and tests/ros/meshes.test, ur_description's UR5 meshes.
-export EXAMPLE_ROBOT_DATA="$(scripts/install_robot_data.sh)"
+cargo_test() {
+  cargo test --locked "${profile[@]}" "${features[@]}" && return 0
+  # A proptest failure appends its seed to tests/proptest-regressions/:
+  # shown here, where a CI log keeps it, for the line to be committed.
+  git --no-pager diff -- tests/proptest-regressions || true
+  return 1
+}
+check "cargo test (profile ci${features[*]:+, ${features[*]}})" cargo_test || true
 
-echo "=== cargo test (release)"
-cargo test --release --locked
-
-if [ "${TSC_SKIP_ROS:-0}" = 1 ]; then
+if [ "$ros" = 0 ]; then
   echo "test.sh: TSC_SKIP_ROS=1, ROS tests skipped"
-  exit 0
+  [ "${#failures[@]}" -eq 0 ]
+  exit
 fi
 
-echo "=== building the ROS nodes"
-scripts/build_ros.sh --locked
+# The nodes and examples cargo test has just built (the same profile and
+# features: nothing is compiled again), linked for roslaunch.
+must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}"
 
-echo "=== rostest"
-scripts/run_rostests.sh
+check "rostest" scripts/run_rostests.sh || true
 
-echo "=== soak, 60 s"
-DURATION="${TSC_SOAK_DURATION:-60}" scripts/soak.sh
+check "soak, ${TSC_SOAK_DURATION:-60} s" env DURATION="${TSC_SOAK_DURATION:-60}" scripts/soak.sh || true
+
+[ "${#failures[@]}" -eq 0 ]
