@@ -39,7 +39,8 @@
   <exec_depend>roslib</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <!-- rviz:=true (the default of ur5.launch, panda.launch, visualize.launch)
-       and test_joints:=true; installed by install_ros_deps.sh --rviz. -->
+       and test_joints:=true; installed when install_ros_deps.sh is given
+       the rviz option. -->
   <exec_depend>rviz</exec_depend>
   <exec_depend>joint_state_publisher_gui</exec_depend>
   <exec_depend>python_qt_binding</exec_depend>

@@ -72,8 +72,19 @@ for arg in "$@"; do
 done
 
 # The dependencies package.xml names (<depend>, <build_depend>,
-# <exec_depend>, <test_depend>, ...), one per line.
-deps="$(sed -n 's/^ *<\([a-z_]*depend\)>\([^<]*\)<\/\1>.*$/\2/p' "$repo/package.xml" | sort -u)"
+# <exec_depend>, <test_depend>, ...), one per line. Parsed as XML, as
+# roslaunch and rospack parse it: a malformed package.xml stops here.
+deps="$(python3 - "$repo/package.xml" <<'PY'
+import sys
+import xml.etree.ElementTree as ET
+try:
+    root = ET.parse(sys.argv[1]).getroot()
+except ET.ParseError as e:
+    sys.exit(f"install_ros_deps.sh: {sys.argv[1]} is not well-formed XML: {e}")
+for name in sorted({d.text.strip() for d in root if d.tag.endswith("depend") and d.text}):
+    print(name)
+PY
+)"
 if [ -z "$deps" ]; then
   echo "install_ros_deps.sh: no dependency found in $repo/package.xml" >&2
   exit 1

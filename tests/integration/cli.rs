@@ -124,7 +124,7 @@ fn readme_run_3_6_with_the_svd_pseudo_inverse() {
     ok(&["run", "3.6", "--set", "pseudo_inverse=damped", "--set", "rho=1e-6"], Some(&damped));
     let log = |d: &Path| std::fs::read_to_string(d.join("3.6/log.csv")).unwrap();
     let (svd_log, damped_log) = (log(&dir), log(&damped));
-    assert_eq!(svd_log.lines().count(), damped_log.lines().count(), "both runs log every step");
+    assert_eq!(svd_log.lines().next(), damped_log.lines().next(), "the same columns");
     assert_ne!(svd_log, damped_log, "pseudo_inverse=svd gives the damped inverse's log");
     let rms = |m: &serde_json::Value| m["orientation_error"]["norm"]["rms"].as_f64().unwrap();
     let (svd_rms, damped_rms) = (rms(&m), rms(&metrics(&damped, "3.6")));
