@@ -15,6 +15,8 @@
 mod any_arm;
 #[path = "cli.rs"]
 mod cli;
+#[path = "docs_tables.rs"]
+mod docs_tables;
 #[path = "dynamics_identities.rs"]
 mod dynamics_identities;
 #[path = "examples.rs"]
@@ -25,6 +27,8 @@ mod fuzz;
 mod lab_claims;
 #[path = "lab_jacobian.rs"]
 mod lab_jacobian;
+#[path = "layers.rs"]
+mod layers;
 #[path = "limits.rs"]
 mod limits;
 #[path = "locosim_replay.rs"]

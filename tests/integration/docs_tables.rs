@@ -4,7 +4,7 @@
 //! equal what [`render`] makes of the table NAME, every table is in the docs
 //! exactly once, and no block names a table that does not exist.
 //!
-//! `TSC_BLESS=1 cargo test --test docs_tables` rewrites the blocks from the
+//! `TSC_BLESS=1 cargo test --test integration docs_tables` rewrites the blocks from the
 //! code instead of comparing them.
 
 use std::fmt::Write as _;
@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use task_space_control::experiment::settings::SETTINGS;
 use task_space_control::experiment::{ExperimentConfig, PRESETS};
-use task_space_control::reconfigure::{ControllerParams, ExternalForce, ParamSpec, ParamType, ParamValue};
+use task_space_control::node::reconfigure::{ControllerParams, ExternalForce, ParamSpec, ParamType, ParamValue};
 
 const BEGIN: &str = "<!-- generated: ";
 const END: &str = "<!-- end generated -->";
@@ -190,7 +190,7 @@ fn the_docs_tables_are_the_codes() {
                 copied = b.body.end;
             } else if text[b.body.clone()] != want {
                 problems.push(format!(
-                    "{file}: the table `{}` differs from the code's; `TSC_BLESS=1 cargo test --test docs_tables` rewrites it. The code's:\n{want}",
+                    "{file}: the table `{}` differs from the code's; `TSC_BLESS=1 cargo test --test integration docs_tables` rewrites it. The code's:\n{want}",
                     b.name
                 ));
             }
