@@ -3,7 +3,7 @@
 //!
 //! A header is a little-endian u32 byte count, then fields, each a u32 byte
 //! count and `key=value`. A message is a u32 byte count and the serialised
-//! message. The nodes' own transport (`src/ros/tcpros.rs`)
+//! message. The nodes' own transport (`src/ros/tcpros/`)
 //! reads and writes these; the parsing is here so that it is tested without
 //! a ROS master, and so that bad bytes from a socket come back as an error
 //! naming what was wrong, never as a panic.

@@ -51,7 +51,10 @@
 //! `/joint_states` comes in through a `tcpros::DirectSubscriber` and
 //! `/command` goes out through a `tcpros::DirectPublisher`, read and written
 //! by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is how long the loop
-//! polls for the next state before it blocks.
+//! polls for the next state before it blocks. `~lanes` false (read at the
+//! start; default true) takes every subscribed topic through rosrust's
+//! subscribers and publishes `/command` through rosrust's publisher
+//! instead (docs/transport.md).
 //!
 //! Messages that cannot be used (empty, a missing, unknown or repeated
 //! joint, fields of the wrong length, NaN or Inf, q or q̇ beyond
@@ -114,7 +117,7 @@ use std::time::{Duration, Instant};
 
 use super::dynamic_reconfigure::{settings_part, ControllerSettings};
 use super::interactive_marker::TargetHandleServer;
-use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::tcpros::{Publisher, Subscriber, Transport};
 use super::*;
 use crate::control::Controller;
 use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
@@ -153,6 +156,7 @@ const NODE_OPTIONS: &[&str] = &[
     "stats_file",
     "spin_us",
     "tcpros_lane",
+    "lanes",
     "state_timeout",
     "max_joint_position",
     "max_joint_velocity",
@@ -231,7 +235,9 @@ impl Health {
 
 /// Publishers of what the controller shows.
 struct Outputs {
-    command: DirectPublisher<Exact<JointState>>,
+    command: Publisher<Exact<JointState>>,
+    /// `~lanes`: how the node's hot topics travel.
+    transport: Transport,
     tracking: rosrust::Publisher<Exact<Vector3Stamped>>,
     orientation: rosrust::Publisher<Exact<Vector3Stamped>>,
     ee_ref: rosrust::Publisher<MarkerArray>,
@@ -252,8 +258,10 @@ impl Outputs {
         let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| adv(e, "~status"))?;
         status.set_latching(true);
         let every = option_f64(params, "error_every", 10.0, NODE);
+        let transport = option_transport(params, NODE);
         Ok(Self {
-            command: DirectPublisher::new("/command", 100)?,
+            command: Publisher::new("/command", 100, transport)?,
+            transport,
             tracking: rosrust::publish("/tracking_error", 1000).map_err(|e| adv(e, "/tracking_error"))?,
             orientation: rosrust::publish("/orientation_error", 1000).map_err(|e| adv(e, "/orientation_error"))?,
             ee_ref: rosrust::publish("/ee_ref", 10).map_err(|e| adv(e, "/ee_ref"))?,
@@ -506,9 +514,9 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     out.status("started", 0.0, &ep.session, "");
 
     // Read in this thread, each message checked before it is decoded.
-    let mut states = DirectSubscriber::<JointState>::new("/joint_states", check_joint_state)?;
-    let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
-    let mut handle = TargetHandleServer::new(NODE, &ep.session, ep.time())?;
+    let mut states = Subscriber::<JointState>::new("/joint_states", check_joint_state, out.transport)?;
+    let mut targets = Subscriber::<PoseStamped>::new("~target", check_pose_stamped, out.transport)?;
+    let mut handle = TargetHandleServer::new(NODE, &ep.session, ep.time(), out.transport)?;
     let spin = option_spin(&reconf.params, NODE);
     let origin = Instant::now();
     // Waits no longer than the watchdog's resolution needs.
@@ -613,9 +621,9 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
         rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
-    let mut wrench = WrenchInput::new(NODE, max_wrench)?;
-    let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
-    let mut handle = TargetHandleServer::new(NODE, &exp.session, exp.state.t)?;
+    let mut wrench = WrenchInput::new(NODE, max_wrench, out.transport)?;
+    let mut targets = Subscriber::<PoseStamped>::new("~target", check_pose_stamped, out.transport)?;
+    let mut handle = TargetHandleServer::new(NODE, &exp.session, exp.state.t, out.transport)?;
 
     let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
     if joint_states.subscriber_count() < min_subscribers {

@@ -33,7 +33,7 @@ use rosrust_msg::visualization_msgs::{
     InteractiveMarkerUpdate, Marker,
 };
 
-use super::tcpros::DirectSubscriber;
+use super::tcpros::{Subscriber, Transport};
 
 /// The `~target_handle` interactive marker server.
 pub struct TargetHandleServer {
@@ -43,7 +43,7 @@ pub struct TargetHandleServer {
     server_id: String,
     init: rosrust::Publisher<InteractiveMarkerInit>,
     update: rosrust::Publisher<InteractiveMarkerUpdate>,
-    feedback: DirectSubscriber<InteractiveMarkerFeedback>,
+    feedback: Subscriber<InteractiveMarkerFeedback>,
     origin: Instant,
 }
 
@@ -97,8 +97,9 @@ fn marker_msg(pose: &HandlePose) -> InteractiveMarker {
 
 impl TargetHandleServer {
     /// Advertises the server with the handle where `session` wants the end
-    /// effector at time `t`, and publishes the init.
-    pub fn new(node: &'static str, session: &ControlSession, t: f64) -> Result<Self, String> {
+    /// effector at time `t`, and publishes the init; the feedback comes over
+    /// `transport`.
+    pub fn new(node: &'static str, session: &ControlSession, t: f64, transport: Transport) -> Result<Self, String> {
         let ns = format!("~{HANDLE_NAMESPACE}");
         let start = handle_pose(session, t);
         let state = TargetHandle::new(0.0, start, DEFAULT_POSE_RATE).map_err(|e| e.to_string())?;
@@ -106,7 +107,7 @@ impl TargetHandleServer {
         let mut init = rosrust::publish(&format!("{ns}/update_full"), 10).map_err(|e| adv(e, "update_full"))?;
         init.set_latching(true);
         let update = rosrust::publish(&format!("{ns}/update"), 100).map_err(|e| adv(e, "update"))?;
-        let feedback = DirectSubscriber::new(&format!("{ns}/feedback"), check_interactive_marker_feedback)?;
+        let feedback = Subscriber::new(&format!("{ns}/feedback"), check_interactive_marker_feedback, transport)?;
         let mut server =
             Self { node, state, marker: marker_msg(&start), server_id: rosrust::name(), init, update, feedback, origin: Instant::now() };
         server.publish_init();

@@ -229,7 +229,7 @@ impl Every {
 /// see `interface::check_wrench`); a message whose bytes are not a whole
 /// WrenchStamped is refused by the transport.
 pub struct WrenchInput {
-    sub: tcpros::DirectSubscriber<WrenchStamped>,
+    sub: tcpros::Subscriber<WrenchStamped>,
     node: &'static str,
     max_wrench: f64,
 }
@@ -238,9 +238,11 @@ pub struct WrenchInput {
 pub const DEFAULT_MAX_WRENCH: f64 = 500.0;
 
 impl WrenchInput {
-    /// Subscribes to `/wrench`; forces above `max_wrench` N are refused.
-    pub fn new(node: &'static str, max_wrench: f64) -> Result<Self, String> {
-        Ok(Self { sub: tcpros::DirectSubscriber::new("/wrench", crate::tcpros_wire::check_wrench_stamped)?, node, max_wrench })
+    /// Subscribes to `/wrench` over `transport`; forces above `max_wrench`
+    /// N are refused.
+    pub fn new(node: &'static str, max_wrench: f64, transport: tcpros::Transport) -> Result<Self, String> {
+        let sub = tcpros::Subscriber::new("/wrench", crate::tcpros_wire::check_wrench_stamped, transport)?;
+        Ok(Self { sub, node, max_wrench })
     }
 
     /// The force that arrived since the last call, if any (the latest
@@ -448,4 +450,15 @@ pub fn option_spin(params: &BTreeMap<String, Result<String, String>>, node: &str
         return default;
     }
     secs(us * 1e-6)
+}
+
+/// `~lanes` (default true): the nodes' own transport for their hot topics,
+/// or with false plain rosrust subscribers and publishers
+/// ([`tcpros::Transport`]). Read once, at the start.
+pub fn option_transport(params: &BTreeMap<String, Result<String, String>>, node: &str) -> tcpros::Transport {
+    let transport = tcpros::Transport::from_lanes(option_bool(params, "lanes", true, node));
+    if transport == tcpros::Transport::Rosrust {
+        rosrust::ros_info!("{}: ~lanes false: the hot topics go through rosrust's subscribers and publishers", node);
+    }
+    transport
 }

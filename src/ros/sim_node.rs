@@ -45,6 +45,9 @@
 //! and `/command` comes in through a `tcpros::DirectSubscriber`, both
 //! written and read by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is
 //! how long the lockstep loop polls for the answer before it blocks.
+//! `~lanes` false (read at the start; default true) takes them, and
+//! `/wrench`, through rosrust's own publisher and subscribers instead
+//! (docs/transport.md).
 //!
 //! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
 //! and exits cleanly; without them the simulation runs until shutdown.
@@ -86,7 +89,7 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use super::dynamic_reconfigure::ForceSettings;
-use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::tcpros::{Publisher, Subscriber, Transport};
 use super::*;
 use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock, StepGuard};
 use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
@@ -113,6 +116,7 @@ const NODE_OPTIONS: &[&str] = &[
     "stats_file",
     "spin_us",
     "tcpros_lane",
+    "lanes",
     "max_wrench",
     "max_joint_position",
     "max_joint_velocity",
@@ -136,6 +140,8 @@ struct Options {
     real_time_factor: f64,
     stats_file: Option<String>,
     spin: Duration,
+    /// `~lanes`: how `/joint_states`, `/command` and `/wrench` travel.
+    transport: Transport,
     max_wrench: f64,
     status_period: f64,
     bounds: StateBounds,
@@ -182,6 +188,7 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refu
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
         stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
         spin: option_spin(params, NODE),
+        transport: option_transport(params, NODE),
     }
 }
 
@@ -205,7 +212,7 @@ impl Bench {
 }
 
 /// `/command`, read in the loop's own thread.
-type Commands = DirectSubscriber<JointState>;
+type Commands = Subscriber<JointState>;
 
 /// Everything the loops share.
 struct Sim {
@@ -218,7 +225,7 @@ struct Sim {
     command: JointCommand,
     tau: Vec<f64>,
     step: u64,
-    joint_states: DirectPublisher<Exact<JointState>>,
+    joint_states: Publisher<Exact<JointState>>,
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     wrench: WrenchInput,
@@ -628,11 +635,11 @@ fn run() -> Result<(), String> {
         opts.steps.map(|n| format!(", {n} steps")).unwrap_or_default()
     );
 
-    let joint_states = DirectPublisher::<Exact<JointState>>::new("/joint_states", 1000)?;
+    let joint_states = Publisher::<Exact<JointState>>::new("/joint_states", 1000, opts.transport)?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
-    let mut commands = Commands::new("/command", check_joint_state)?;
-    let wrench = WrenchInput::new(NODE, opts.max_wrench)?;
+    let mut commands = Commands::new("/command", check_joint_state, opts.transport)?;
+    let wrench = WrenchInput::new(NODE, opts.max_wrench, opts.transport)?;
     let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| format!("cannot advertise ~status: {e}"))?;
     status.set_latching(true);
 

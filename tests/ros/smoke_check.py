@@ -10,7 +10,7 @@ With ~check_launch true (ur5_launch.test), also checks what launch/ur5.launch
 sets up: /robot_description, the nodes' private string parameters, and /tf
 from robot_state_publisher.
 
-The lockstep transport (src/ros/tcpros.rs): the master lists
+The lockstep transport (src/ros/tcpros/): the master lists
 controller_node as a subscriber of /joint_states and sim_node of /command;
 sim_node's lane (the /sim_node/tcpros_lane/joint_states parameter) names
 sim_node's slave URI and speaks TCPROS to a client written here from the
