@@ -114,7 +114,7 @@ if [ "$ros" = 1 ]; then
 fi
 
 cargo_test() {
-  cargo test --locked "${profile[@]}" "${features[@]}" && return 0
+  cargo test --locked --no-fail-fast "${profile[@]}" "${features[@]}" && return 0
   # A proptest failure appends its seed to tests/proptest-regressions/:
   # shown here, where a CI log keeps it, for the line to be committed.
   git --no-pager diff -- tests/proptest-regressions || true
