@@ -42,15 +42,30 @@ features=()
 # needs: its failure ends the run.
 phase_names=()
 phase_secs=()
+phase_cpu=()
 phase_results=()
 failures=()
+# cpu_now sets $cpu to the CPU seconds (user + system) of every child
+# process that has ended so far: `times` of this shell (run in it, not in a
+# $(...) subshell, whose count starts at zero). On a machine shared with other work, a phase's CPU time
+# says what it costs, its wall time what it took there.
+times_file="$(mktemp "${TMPDIR:-/tmp}/test_sh_times.XXXXXX")"
+cpu=0
+cpu_now() {
+  times >"$times_file"
+  cpu="$(awk 'NR == 2 { split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%.0f\n", u[1] * 60 + u[2] + s[1] * 60 + s[2] }' "$times_file")"
+}
 check() {
-  local name=$1 t0=$SECONDS rc=0
+  local name=$1 t0=$SECONDS c0 rc=0
   shift
+  cpu_now
+  c0=$cpu
   echo "=== $name"
   "$@" || rc=$?
   phase_names+=("$name")
   phase_secs+=($((SECONDS - t0)))
+  cpu_now
+  phase_cpu+=($((cpu - c0)))
   if [ "$rc" -eq 0 ]; then
     phase_results+=(ok)
   else
@@ -66,12 +81,17 @@ must() {
 print_phase_times() {
   local status=$? i
   echo "=== phase times, load average $(uptime | sed 's/.*load average: //') (1, 5, 15 min), $(nproc) cores"
+  echo "  wall s   CPU s  result       phase"
   for i in "${!phase_names[@]}"; do
-    printf '%6d s  %-8s  %s\n' "${phase_secs[i]}" "${phase_results[i]}" "${phase_names[i]}"
+    printf '%8d %7d  %-11s  %s\n' "${phase_secs[i]}" "${phase_cpu[i]}" "${phase_results[i]}" "${phase_names[i]}"
   done
-  printf '%6d s  total\n' "$SECONDS"
+  cpu_now
+  printf '%8d %7d  total\n' "$SECONDS" "$cpu"
+  rm -f "$times_file"
   if [ "${#failures[@]}" -gt 0 ]; then
-    echo "test.sh: FAILED: $(printf '%s; ' "${failures[@]}")"
+    local list
+    printf -v list '%s; ' "${failures[@]}"
+    echo "test.sh: FAILED: ${list%; }"
   elif [ "$status" -ne 0 ]; then
     echo "test.sh: FAILED (exit status $status)"
   fi
