@@ -15,7 +15,7 @@
 # on a master of their own (scripts/ros_procs.sh, as scripts/bench_ros.sh),
 # and reports as a Markdown table:
 #   missed cycles, late cycles, missed commands (definitions in
-#     scripts/bench_ros.sh and interface::CycleStats), latency p50/p99/max
+#     scripts/bench_ros.sh and node::cycle_stats::CycleStats), latency p50/p99/max
 #     of state k published -> command k received;
 #   resident memory (VmRSS) of both nodes 5 s after the start and just
 #     before the end;
