@@ -38,7 +38,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::joint_ops::{shift_inertia, with_joint, JointOps};
 use crate::error::Result;
-use crate::model::{crba_node_index, tree, Data, JointConst, Model, Rot3};
+use crate::model::{crba_node_index, tree, Data, JointConst, Model, RevPath, Rot3};
 use crate::spatial::{sin_cos, Force, OriginInertia, Se3};
 
 /// A composite inertia about the joint origin with the symmetric rotational
@@ -544,13 +544,13 @@ fn placement_general(model: &Model, i: usize, q: f64, s: f64, c: f64) -> Se3 {
 #[inline(always)]
 fn joint_rotation(model: &Model, liMi: &mut [Se3], i: usize, jc: &JointConst, q: f64) -> (f64, f64) {
     match jc.code {
-        0 => {
+        RevPath::General => {
             let (s, c) = if jc.revolute { sin_cos(q) } else { (0.0, 1.0) };
             liMi[i] = placement_general(model, i, q, s, c);
             (s, c)
         }
         // Rot_K(θ)·Rot_K(q) = Rot_K(θ + q).
-        1 | 6 | 11 => {
+        RevPath::XAboutX | RevPath::YAboutY | RevPath::ZAboutZ => {
             let (s, c) = sin_cos(q);
             (jc.pl_sc.0 * c + jc.pl_sc.1 * s, jc.pl_sc.1 * c - jc.pl_sc.0 * s)
         }

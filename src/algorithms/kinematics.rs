@@ -16,7 +16,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::joint_ops::{inv_motion, JointOps};
 use crate::error::Result;
-use crate::model::{Data, Model, Rot3};
+use crate::model::{Data, Model, Rot3, Translation};
 use crate::spatial::{cross, sin_cos, Motion, Se3};
 
 /// `m · Rot(axis K)`: mixes two columns.
@@ -64,18 +64,17 @@ pub(crate) fn quarter_cols<const K: usize, const NEG: bool>(m: &Matrix3<f64>) ->
 }
 
 /// `oRp · t + oTp`: the joint origin in the world, with the placement
-/// translation along one axis (`t_kind` 0–2) or zero (4) taking one
-/// column or none.
+/// translation along one axis or zero taking one column or none.
 #[inline(always)]
-pub(crate) fn parent_point(t_kind: u8, oMp: &Se3, t: &Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn parent_point(t_kind: Translation, oMp: &Se3, t: &Vector3<f64>) -> Vector3<f64> {
     let r = &oMp.rotation;
     match t_kind {
-        4 => oMp.translation,
-        k @ 0..=2 => {
-            let k = k as usize;
+        Translation::Zero => oMp.translation,
+        Translation::AlongX | Translation::AlongY | Translation::AlongZ => {
+            let k = t_kind as usize;
             Vector3::new(r[(0, k)] * t[k], r[(1, k)] * t[k], r[(2, k)] * t[k]) + oMp.translation
         }
-        _ => crate::spatial::mat3_vec(r, t) + oMp.translation,
+        Translation::General => crate::spatial::mat3_vec(r, t) + oMp.translation,
     }
 }
 
@@ -85,140 +84,141 @@ macro_rules! kin_match {
     ($code:expr, $T:ident => $e:expr, _ => $general:expr) => {{
         #[allow(unused_imports)]
         use $crate::algorithms::joint_ops::{FastJoint, PrismJoint};
+        use $crate::model::KinPath;
         match $code {
-            1 => {
+            KinPath::Rx => {
                 type $T = FastJoint<0, 0, 0>;
                 $e
             }
-            2 => {
+            KinPath::RxAboutY => {
                 type $T = FastJoint<0, 1, 1>;
                 $e
             }
-            3 => {
+            KinPath::RxAboutZ => {
                 type $T = FastJoint<0, 2, 1>;
                 $e
             }
-            4 => {
+            KinPath::RxQuarterY => {
                 type $T = FastJoint<0, 1, 2>;
                 $e
             }
-            5 => {
+            KinPath::RxQuarterYNeg => {
                 type $T = FastJoint<0, 1, 3>;
                 $e
             }
-            6 => {
+            KinPath::RxQuarterZ => {
                 type $T = FastJoint<0, 2, 2>;
                 $e
             }
-            7 => {
+            KinPath::RxQuarterZNeg => {
                 type $T = FastJoint<0, 2, 3>;
                 $e
             }
-            8 => {
+            KinPath::Ry => {
                 type $T = FastJoint<1, 1, 0>;
                 $e
             }
-            9 => {
+            KinPath::RyAboutZ => {
                 type $T = FastJoint<1, 2, 1>;
                 $e
             }
-            10 => {
+            KinPath::RyAboutX => {
                 type $T = FastJoint<1, 0, 1>;
                 $e
             }
-            11 => {
+            KinPath::RyQuarterZ => {
                 type $T = FastJoint<1, 2, 2>;
                 $e
             }
-            12 => {
+            KinPath::RyQuarterZNeg => {
                 type $T = FastJoint<1, 2, 3>;
                 $e
             }
-            13 => {
+            KinPath::RyQuarterX => {
                 type $T = FastJoint<1, 0, 2>;
                 $e
             }
-            14 => {
+            KinPath::RyQuarterXNeg => {
                 type $T = FastJoint<1, 0, 3>;
                 $e
             }
-            15 => {
+            KinPath::Rz => {
                 type $T = FastJoint<2, 2, 0>;
                 $e
             }
-            16 => {
+            KinPath::RzAboutX => {
                 type $T = FastJoint<2, 0, 1>;
                 $e
             }
-            17 => {
+            KinPath::RzAboutY => {
                 type $T = FastJoint<2, 1, 1>;
                 $e
             }
-            18 => {
+            KinPath::RzQuarterX => {
                 type $T = FastJoint<2, 0, 2>;
                 $e
             }
-            19 => {
+            KinPath::RzQuarterXNeg => {
                 type $T = FastJoint<2, 0, 3>;
                 $e
             }
-            20 => {
+            KinPath::RzQuarterY => {
                 type $T = FastJoint<2, 1, 2>;
                 $e
             }
-            21 => {
+            KinPath::RzQuarterYNeg => {
                 type $T = FastJoint<2, 1, 3>;
                 $e
             }
-            22 => {
+            KinPath::PxAboutX => {
                 type $T = PrismJoint<0, 0>;
                 $e
             }
-            23 => {
+            KinPath::PxAboutY => {
                 type $T = PrismJoint<0, 1>;
                 $e
             }
-            24 => {
+            KinPath::PxAboutZ => {
                 type $T = PrismJoint<0, 2>;
                 $e
             }
-            25 => {
+            KinPath::PyAboutX => {
                 type $T = PrismJoint<1, 0>;
                 $e
             }
-            26 => {
+            KinPath::PyAboutY => {
                 type $T = PrismJoint<1, 1>;
                 $e
             }
-            27 => {
+            KinPath::PyAboutZ => {
                 type $T = PrismJoint<1, 2>;
                 $e
             }
-            28 => {
+            KinPath::PzAboutX => {
                 type $T = PrismJoint<2, 0>;
                 $e
             }
-            29 => {
+            KinPath::PzAboutY => {
                 type $T = PrismJoint<2, 1>;
                 $e
             }
-            30 => {
+            KinPath::PzAboutZ => {
                 type $T = PrismJoint<2, 2>;
                 $e
             }
-            31 => {
+            KinPath::RxAboutX => {
                 type $T = FastJoint<0, 0, 1>;
                 $e
             }
-            32 => {
+            KinPath::RyAboutY => {
                 type $T = FastJoint<1, 1, 1>;
                 $e
             }
-            33 => {
+            KinPath::RzAboutZ => {
                 type $T = FastJoint<2, 2, 1>;
                 $e
             }
-            _ => $general,
+            KinPath::General => $general,
         }
     }};
 }

@@ -237,6 +237,153 @@ impl Rot3 {
     }
 }
 
+/// The fast path of the kinematic recursions for a joint (forward
+/// kinematics and the joint operations of RNEA, gravity, all terms):
+/// revolute about coordinate axis x, y or z (`Rx`: placement rotation the
+/// identity; `RxAboutY`: about y by any angle; `RxQuarterY` / `…Neg`: a
+/// quarter turn of sine +1 / −1 about y; `RxAboutX`: about the joint's own
+/// axis, kept as two rotations: folding them into one rotation by θ + q
+/// would round differently, and the lab's divergent runs amplify that),
+/// prismatic along ±x, ±y or ±z with the placement rotation the identity or
+/// about a coordinate axis (`PxAboutY`; the identity counts as about x), or
+/// `General`. The discriminants are the byte the recursions match on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum KinPath {
+    General = 0,
+    Rx = 1,
+    RxAboutY = 2,
+    RxAboutZ = 3,
+    RxQuarterY = 4,
+    RxQuarterYNeg = 5,
+    RxQuarterZ = 6,
+    RxQuarterZNeg = 7,
+    Ry = 8,
+    RyAboutZ = 9,
+    RyAboutX = 10,
+    RyQuarterZ = 11,
+    RyQuarterZNeg = 12,
+    RyQuarterX = 13,
+    RyQuarterXNeg = 14,
+    Rz = 15,
+    RzAboutX = 16,
+    RzAboutY = 17,
+    RzQuarterX = 18,
+    RzQuarterXNeg = 19,
+    RzQuarterY = 20,
+    RzQuarterYNeg = 21,
+    PxAboutX = 22,
+    PxAboutY = 23,
+    PxAboutZ = 24,
+    PyAboutX = 25,
+    PyAboutY = 26,
+    PyAboutZ = 27,
+    PzAboutX = 28,
+    PzAboutY = 29,
+    PzAboutZ = 30,
+    RxAboutX = 31,
+    RyAboutY = 32,
+    RzAboutZ = 33,
+}
+
+impl KinPath {
+    /// Every path, by discriminant.
+    const ALL: [KinPath; 34] = [
+        KinPath::General,
+        KinPath::Rx,
+        KinPath::RxAboutY,
+        KinPath::RxAboutZ,
+        KinPath::RxQuarterY,
+        KinPath::RxQuarterYNeg,
+        KinPath::RxQuarterZ,
+        KinPath::RxQuarterZNeg,
+        KinPath::Ry,
+        KinPath::RyAboutZ,
+        KinPath::RyAboutX,
+        KinPath::RyQuarterZ,
+        KinPath::RyQuarterZNeg,
+        KinPath::RyQuarterX,
+        KinPath::RyQuarterXNeg,
+        KinPath::Rz,
+        KinPath::RzAboutX,
+        KinPath::RzAboutY,
+        KinPath::RzQuarterX,
+        KinPath::RzQuarterXNeg,
+        KinPath::RzQuarterY,
+        KinPath::RzQuarterYNeg,
+        KinPath::PxAboutX,
+        KinPath::PxAboutY,
+        KinPath::PxAboutZ,
+        KinPath::PyAboutX,
+        KinPath::PyAboutY,
+        KinPath::PyAboutZ,
+        KinPath::PzAboutX,
+        KinPath::PzAboutY,
+        KinPath::PzAboutZ,
+        KinPath::RxAboutX,
+        KinPath::RyAboutY,
+        KinPath::RzAboutZ,
+    ];
+}
+
+/// The placement translation of a joint, as its fast paths read it: along
+/// one coordinate axis only, zero, or anywhere.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Translation {
+    /// Along x only.
+    AlongX = 0,
+    /// Along y only.
+    AlongY = 1,
+    /// Along z only.
+    AlongZ = 2,
+    /// Anywhere.
+    General = 3,
+    /// Zero.
+    Zero = 4,
+}
+
+/// CRBA's kind of revolute joint: about coordinate axis x, y or z, with
+/// the placement rotation about x, y or z (`XAboutY`: the joint about x,
+/// its placement about y) or the identity (`XIdentity`); `General` for any
+/// other joint. The discriminant is the code [`crba_node_index`] takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum RevPath {
+    General = 0,
+    XAboutX = 1,
+    XAboutY = 2,
+    XAboutZ = 3,
+    XIdentity = 4,
+    YAboutX = 5,
+    YAboutY = 6,
+    YAboutZ = 7,
+    YIdentity = 8,
+    ZAboutX = 9,
+    ZAboutY = 10,
+    ZAboutZ = 11,
+    ZIdentity = 12,
+}
+
+impl RevPath {
+    /// Every path, by discriminant.
+    const ALL: [RevPath; 13] = [
+        RevPath::General,
+        RevPath::XAboutX,
+        RevPath::XAboutY,
+        RevPath::XAboutZ,
+        RevPath::XIdentity,
+        RevPath::YAboutX,
+        RevPath::YAboutY,
+        RevPath::YAboutZ,
+        RevPath::YIdentity,
+        RevPath::ZAboutX,
+        RevPath::ZAboutY,
+        RevPath::ZAboutZ,
+        RevPath::ZIdentity,
+    ];
+}
+
 /// Per-joint constants derived from `Model::joints` and
 /// `Model::jointPlacements` when the model is built.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -249,17 +396,14 @@ pub(crate) struct JointConst {
     pub(crate) axis_k: usize,
     /// Revolute (true) or prismatic.
     pub(crate) revolute: bool,
-    /// Fast-path code: 0 = general; otherwise a revolute joint about
-    /// coordinate axis `(code - 1) / 4` whose placement rotation is the
-    /// identity (`(code - 1) % 4 == 3`) or about coordinate axis
-    /// `(code - 1) % 4`.
-    pub(crate) code: u8,
+    /// CRBA's kind of revolute joint.
+    pub(crate) code: RevPath,
     /// Sine and cosine of the placement rotation when it is about a
     /// coordinate axis.
     pub(crate) pl_sc: (f64, f64),
-    /// For a revolute joint whose placement translation lies along one
-    /// coordinate axis, that axis (0, 1, 2); 4 when it is zero; otherwise 3.
-    pub(crate) t_axis: u8,
+    /// The placement translation of a revolute joint (`General` for a
+    /// prismatic one).
+    pub(crate) t_axis: Translation,
     /// ±1 when the placement rotation is a quarter turn about a coordinate
     /// axis (sine ±1 and |cosine| < QUARTER_TOL, as parsed from rpy ±π/2), its
     /// sine's sign; otherwise 0. CRBA then rotates by a signed permutation
@@ -267,20 +411,18 @@ pub(crate) struct JointConst {
     /// below the 1e-9 to which the dynamics match Pinocchio; rpy ±π/2 parses
     /// to cos ≈ 6e-17).
     pub(crate) pl_quarter: f64,
-    /// Fast-path code of the kinematic recursions (forward kinematics and
-    /// the joint operations of RNEA, gravity, all terms): see
-    /// [`JointConst::kin_code`]. 0 = general.
-    pub(crate) kin: u8,
-    /// The placement translation: along one coordinate axis only (0, 1,
-    /// 2), anywhere (3), or zero (4).
-    pub(crate) t_kind: u8,
+    /// The fast path of the kinematic recursions.
+    pub(crate) kin: KinPath,
+    /// The placement translation.
+    pub(crate) t_kind: Translation,
     /// Prismatic joint: the sign of its axis (±e_k) and its direction in
     /// the parent joint frame (placement rotation times the axis).
     pub(crate) pr_sign: f64,
     /// See `pr_sign`.
     pub(crate) pr_dir: Vector3<f64>,
-    /// CRBA's fast path for this joint: [`crba_node_index`] of `code`,
-    /// quarter turn and `t_axis`, or 0 (none) when `code` is 0.
+    /// CRBA's fast path for this joint, the byte its dispatch matches on:
+    /// [`crba_node_index`] of `code`, quarter turn and `t_axis`, or 0
+    /// (none) when `code` is `General`.
     pub(crate) crba_node: u8,
 }
 
@@ -314,29 +456,26 @@ impl JointConst {
             Axis::General(_) => None,
         };
         let code = match (jm.kind, k, pl) {
-            (JointKind::Revolute, Some(k), Some(pl)) => 1 + 4 * k + pl,
-            _ => 0,
+            (JointKind::Revolute, Some(k), Some(pl)) => RevPath::ALL[usize::from(1 + 4 * k + pl)],
+            _ => RevPath::General,
         };
         let t = placement.translation;
         let nz: Vec<usize> = (0..3).filter(|&k| t[k] != 0.0).collect();
-        let t_axis = match (jm.kind, nz.len()) {
-            (JointKind::Revolute, 0) => 4,
-            (JointKind::Revolute, 1) => nz[0] as u8,
-            _ => 3,
+        let along = [Translation::AlongX, Translation::AlongY, Translation::AlongZ];
+        let t_kind = match nz.len() {
+            0 => Translation::Zero,
+            1 => along[nz[0]],
+            _ => Translation::General,
         };
+        let t_axis = if jm.kind == JointKind::Revolute { t_kind } else { Translation::General };
         let pl_quarter = match pl {
             Some(k) if k < 3 && pl_sc.1.abs() < QUARTER_TOL && (pl_sc.0.abs() - 1.0).abs() < QUARTER_TOL => pl_sc.0.signum(),
             _ => 0.0,
         };
-        let t_kind = match nz.len() {
-            0 => 4,
-            1 => nz[0] as u8,
-            _ => 3,
-        };
-        let kin = Self::kin_code(jm, &pl_rot);
+        let kin = KinPath::ALL[usize::from(Self::kin_code(jm, &pl_rot))];
         let av = jm.axis.vector();
         let pr_sign = av.iter().copied().find(|x| x.abs() == 1.0).unwrap_or(1.0);
-        let crba_node = if code == 0 { 0 } else { crba_node_index(code, pl_quarter != 0.0, t_axis) as u8 };
+        let crba_node = if code == RevPath::General { 0 } else { crba_node_index(code as u8, pl_quarter != 0.0, t_axis as u8) as u8 };
         JointConst {
             pl_quarter,
             crba_node,
@@ -359,7 +498,7 @@ impl JointConst {
         }
     }
 
-    /// The kinematic fast-path code. Revolute about coordinate axis K:
+    /// The discriminant of [`KinPath`]. Revolute about coordinate axis K:
     /// `1 + 7K + v`, with v = 0 when the placement rotation is the
     /// identity, 1 or 2 when it is about axis (K + 1) % 3 or (K + 2) % 3 by
     /// any angle, 3/4 (5/6) for a quarter turn of sine +1/−1 about
@@ -405,5 +544,33 @@ impl JointConst {
                 None => 0,
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_path_tables_are_in_discriminant_order() {
+        // JointConst::new looks a path up by its discriminant.
+        assert!(KinPath::ALL.iter().enumerate().all(|(i, p)| *p as usize == i), "{:?}", KinPath::ALL);
+        assert!(RevPath::ALL.iter().enumerate().all(|(i, p)| *p as usize == i), "{:?}", RevPath::ALL);
+        assert_eq!((KinPath::RyQuarterXNeg as u8, KinPath::PzAboutY as u8, RevPath::ZIdentity as u8), (14, 29, 12));
+    }
+
+    #[test]
+    fn a_ur5_shoulder_pan_joint_takes_the_revolute_z_path() {
+        // The UR5's first joint: about z, its placement a translation
+        // along z only.
+        let jm = JointModel { kind: JointKind::Revolute, axis: Axis::Z };
+        let jc = JointConst::new(&jm, &Se3::new(Matrix3::identity(), Vector3::new(0.0, 0.0, 0.089159)));
+        assert_eq!((jc.kin, jc.code, jc.t_kind, jc.t_axis), (KinPath::Rz, RevPath::ZIdentity, Translation::AlongZ, Translation::AlongZ));
+        // The same about x with a quarter turn about y: its own paths.
+        let quarter = Matrix3::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0);
+        let jm = JointModel { kind: JointKind::Revolute, axis: Axis::X };
+        let jc = JointConst::new(&jm, &Se3::new(quarter, Vector3::new(0.1, 0.2, 0.0)));
+        assert_eq!((jc.kin, jc.code, jc.t_kind), (KinPath::RxQuarterY, RevPath::XAboutY, Translation::General));
+        assert_eq!(jc.crba_node as usize, crba_node_index(RevPath::XAboutY as u8, true, Translation::General as u8));
     }
 }

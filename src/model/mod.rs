@@ -19,7 +19,7 @@ mod urdf;
 
 pub use builtin::{load_model, load_model_locked, UR5_URDF};
 pub use data::Data;
-pub(crate) use joint::{crba_node_index, JointConst};
+pub(crate) use joint::{crba_node_index, JointConst, KinPath, RevPath, Translation};
 pub use joint::{Axis, JointKind, JointModel, Rot3};
 
 use nalgebra::{DVector, Vector3};
