@@ -9,7 +9,7 @@ use crate::cli::parse_vector;
 use crate::control::{ControllerConfig, ControllerKind, LimitsConfig, NullSpace, PseudoInverseKind};
 use crate::error::{Error, Result};
 use crate::model::{FrameKind, Model};
-use crate::sim::SimConfig;
+use crate::sim::{Engine, SimConfig};
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
 /// The most steps a run may have (duration / dt): 10⁷, 2.8 h at 1 kHz, a
@@ -245,6 +245,11 @@ impl ExperimentConfig {
                 self.sim.ext_force = [f[0], f[1], f[2]];
             }
             "ext_force_start" => self.sim.ext_force_start = scalar()?,
+            "engine" => {
+                let engine = Engine::parse(name, value)?;
+                engine.check_built()?;
+                self.sim.engine = engine;
+            }
             // The controller's limits and the arm's actuators alike.
             "torque_limits" => {
                 self.limits.set_value(name, value)?;
@@ -270,7 +275,7 @@ impl ExperimentConfig {
             "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
             _ => {
                 return Err(Error::Config(format!(
-                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints)"
+                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start engine torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints)"
                 )))
             }
         }

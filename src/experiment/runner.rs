@@ -12,7 +12,7 @@ use crate::control::{TaskReference, TaskState};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::orientation::{orientation_error, rot2eul, Unwrapper};
-use crate::sim::{SimState, Simulator, StepOutcome};
+use crate::sim::{Engine, RobotSource, SimState, Simulator, StepOutcome};
 
 /// Joint speed beyond which a run counts as diverged (rad/s).
 pub const DIVERGED_JOINT_SPEED: f64 = 1e3;
@@ -56,7 +56,15 @@ impl Experiment {
     }
 
     fn from_session(session: ControlSession) -> Result<Self> {
-        let sim = Simulator::new(&session.model, session.task.frame, session.config.sim.clone())?;
+        let sim = match session.config.sim.engine {
+            Engine::Lab => Simulator::new(&session.model, session.task.frame, session.config.sim.clone())?,
+            // An engine that loads the robot: the URDF the model was built from.
+            _ => {
+                let urdf = robot_urdf(session.config.urdf.as_deref())?;
+                let source = RobotSource { urdf: &urdf, lock_joints: &session.config.lock_joints };
+                Simulator::with_robot(&session.model, session.task.frame, session.config.sim.clone(), source)?
+            }
+        };
         let state = SimState::at_rest(&session.config.q0);
         let width = lab_log_header(session.model.nv).len();
         Ok(Self { session, sim, state, unwrapper: Unwrapper::default(), row: vec![0.0; width], diverged: None })
@@ -213,6 +221,15 @@ impl Experiment {
             }
         }
         RunOutcome { steps: done, diverged: self.diverged.clone(), limits: self.limit_metrics() }
+    }
+}
+
+/// The text of the URDF at `path`, or of the built-in UR5 without one:
+/// the robot an [`ExperimentConfig`] names (`urdf:`).
+pub fn robot_urdf(path: Option<&str>) -> Result<std::borrow::Cow<'static, str>> {
+    match path {
+        Some(p) => std::fs::read_to_string(p).map(Into::into).map_err(|source| Error::Io { path: p.into(), source }),
+        None => Ok(crate::cli::UR5_URDF.into()),
     }
 }
 

@@ -1,15 +1,22 @@
-//! The simulated arm: forward dynamics by ABA and the lab's semi-implicit
-//! integrator, with an external force on the controlled frame and optional
-//! torque limits.
+//! The simulated arm: forward dynamics by one of two engines and the lab's
+//! semi-implicit integrator, with an external force on the controlled frame
+//! and optional torque limits.
 //!
 //! As in Drake, the simulator does not own the state: [`Simulator::step`]
 //! advances a [`SimState`] the caller holds. One step with dt:
 //!
-//! * τ = τ_cmd (saturated by the arm's actuators, `torque_limits`: the
-//!   same [`TorqueLimiter`] and setting as the controllers' limits)
-//!   + J_linᵀ F_ext (when t > t_force, strictly)
-//! * q̈ = M⁻¹(τ − h(q, q̇)) (ABA)
-//! * q̇ ← q̇ + q̈ dt;  q ← q + q̇ dt + ½ dt² q̈ (with the updated q̇)
+//! * τ = τ_cmd saturated by the arm's actuators (`torque_limits`: the
+//!   same [`TorqueLimiter`] and setting as the controllers' limits), and
+//!   the external force F_ext at the controlled frame's origin (when
+//!   t > t_force, strictly)
+//! * q̈ from the engine ([`Engine`], `engine`):
+//!   * `lab` (the default, `lab.rs`): q̈ = M⁻¹(τ + J_linᵀ F_ext − h(q, q̇))
+//!     by ABA on the controller's model;
+//!   * `mujoco` (cargo feature `mujoco`, `mujoco.rs`): MuJoCo's forward
+//!     dynamics on the same URDF, τ as `qfrc_applied`, F_ext through
+//!     `xfrc_applied`
+//! * q̇ ← q̇ + q̈ dt;  q ← q + q̇ dt + ½ dt² q̈ (with the updated q̇), for
+//!   either engine (MuJoCo's own Euler step would leave out the ½ dt² q̈)
 //! * t ← t + dt
 //!
 //! The simulator never dies on input: a step that would give a non-finite
@@ -19,16 +26,21 @@
 //! [`Simulator::step`] makes it an error (what the offline runner uses: the
 //! run has diverged).
 
+mod engine;
 mod impedance;
+mod lab;
+#[cfg(feature = "mujoco")]
+mod mujoco;
 mod setup;
 
+pub use engine::{Engine, RobotSource, MUJOCO_NOT_BUILT};
 pub use impedance::JointImpedance;
 pub use setup::{parse_bool, SimSetup, Watchdog, SIM_SETTINGS};
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::algorithms::{aba, compute_frame_jacobian, forward_kinematics, frame_placement, generalized_gravity, ReferenceFrame};
+use crate::algorithms::{forward_kinematics, frame_placement, generalized_gravity};
 use crate::control::{LimitsConfig, TorqueLimiter, TorqueLimits};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, Model};
@@ -47,11 +59,15 @@ pub struct SimConfig {
     /// lab's), `urdf` (the `<limit effort>`), a list, or as before `true`
     /// (= urdf) / `false` (= none).
     pub torque_limits: TorqueLimits,
+    /// The engine that computes q̈: `lab` (the default; not written out) or
+    /// `mujoco` (a build with the cargo feature `mujoco`).
+    #[serde(skip_serializing_if = "Engine::is_lab")]
+    pub engine: Engine,
 }
 
 impl Default for SimConfig {
     fn default() -> Self {
-        Self { dt: 1e-3, ext_force: [0.0; 3], ext_force_start: 1.0, torque_limits: TorqueLimits::None }
+        Self { dt: 1e-3, ext_force: [0.0; 3], ext_force_start: 1.0, torque_limits: TorqueLimits::None, engine: Engine::Lab }
     }
 }
 
@@ -67,6 +83,7 @@ impl SimConfig {
         if self.ext_force_start.is_nan() {
             return Err(Error::Config("`ext_force_start` must be a number".into()));
         }
+        self.engine.check_built()?;
         // A list's length is checked against the model when the simulator is built.
         self.torque_limits.validate()
     }
@@ -161,6 +178,26 @@ impl SimState {
     }
 }
 
+/// The engine's own workspace, if it has one.
+#[derive(Debug, Clone)]
+enum Backend {
+    /// The lab engine works in the simulator's [`Data`].
+    Lab,
+    /// MuJoCo's model and data of the robot.
+    #[cfg(feature = "mujoco")]
+    Mujoco(Box<mujoco::MujocoEngine>),
+}
+
+impl Backend {
+    fn engine(&self) -> Engine {
+        match self {
+            Backend::Lab => Engine::Lab,
+            #[cfg(feature = "mujoco")]
+            Backend::Mujoco(_) => Engine::Mujoco,
+        }
+    }
+}
+
 /// The simulator's workspace (no state of the arm).
 #[derive(Debug, Clone)]
 pub struct Simulator {
@@ -176,11 +213,42 @@ pub struct Simulator {
     motor: DVector<f64>,
     actuators: TorqueLimiter,
     refused: u64,
+    backend: Backend,
 }
 
 impl Simulator {
-    /// A simulator for `model`, applying external forces at `frame`.
+    /// A simulator for `model` on the lab engine, applying external forces
+    /// at `frame`. An engine that loads the robot itself (`mujoco`) needs
+    /// its URDF: [`Simulator::with_robot`].
     pub fn new(model: &Model, frame: FrameId, config: SimConfig) -> Result<Self> {
+        if config.engine != Engine::Lab {
+            config.validate()?;
+            return Err(Error::Config(format!("the `{}` engine loads the robot's URDF: build the simulator with it", config.engine)));
+        }
+        Self::build(model, frame, config, Backend::Lab)
+    }
+
+    /// A simulator for `model`, built from the URDF `source`, on the engine
+    /// `config.engine`, applying external forces at `frame`. The lab engine
+    /// needs only `model`; MuJoCo loads `source` and refuses, naming the
+    /// robot, a URDF it cannot load or loads into another robot than
+    /// `model`.
+    pub fn with_robot(model: &Model, frame: FrameId, config: SimConfig, source: RobotSource<'_>) -> Result<Self> {
+        config.validate()?;
+        let backend = match config.engine {
+            Engine::Lab => Backend::Lab,
+            #[cfg(feature = "mujoco")]
+            Engine::Mujoco => Backend::Mujoco(Box::new(mujoco::MujocoEngine::new(model, source, frame, config.dt)?)),
+            #[cfg(not(feature = "mujoco"))]
+            Engine::Mujoco => {
+                let _ = source;
+                return Err(Error::Config(MUJOCO_NOT_BUILT.into()));
+            }
+        };
+        Self::build(model, frame, config, backend)
+    }
+
+    fn build(model: &Model, frame: FrameId, config: SimConfig, backend: Backend) -> Result<Self> {
         config.validate()?;
         if frame >= model.frames.len() {
             return Err(Error::UnknownFrame { name: format!("#{frame}") });
@@ -198,16 +266,34 @@ impl Simulator {
             motor: DVector::zeros(n),
             actuators,
             refused: 0,
+            backend,
         })
     }
 
+    /// The engine that computes q̈.
+    pub fn engine(&self) -> Engine {
+        self.backend.engine()
+    }
+
     /// Replaces the settings (checked first; on error nothing changes). The
-    /// actuators' saturation statistics carry on.
+    /// actuators' saturation statistics carry on. The engine cannot change:
+    /// that is a new simulator.
     pub fn set_config(&mut self, model: &Model, config: SimConfig) -> Result<()> {
         config.validate()?;
+        if config.engine != self.engine() {
+            return Err(self.engine_change(config.engine));
+        }
         self.actuators.reconfigure(model, &config.actuator_limits(), config.dt)?;
+        #[cfg(feature = "mujoco")]
+        if let Backend::Mujoco(m) = &mut self.backend {
+            m.set_timestep(config.dt);
+        }
         self.config = config;
         Ok(())
+    }
+
+    fn engine_change(&self, to: Engine) -> Error {
+        Error::Config(format!("`engine` cannot change on a running simulator ({} to {to}): that takes a new simulator", self.engine()))
     }
 
     /// The actuators' saturation: its limits and statistics (how often the
@@ -303,18 +389,26 @@ impl Simulator {
             // `config` was changed in place: follow it (allocates, once).
             self.actuators.reconfigure(model, &self.config.actuator_limits(), self.config.dt)?;
         }
+        if self.config.engine != self.engine() {
+            // `config` was changed in place to another engine.
+            return Err(self.engine_change(self.config.engine));
+        }
         self.motor.copy_from_slice(tau_cmd);
         self.actuators.apply(self.motor.as_mut_slice())?;
-        self.tau.copy_from(&self.motor);
         let f = self.external_force(state.t);
-        if f != Vector3::zeros() {
-            compute_frame_jacobian(model, &mut self.data, state.q.as_slice(), self.frame, ReferenceFrame::LocalWorldAligned, &mut self.J)?;
-            self.tau.gemv_tr(1.0, &self.J.fixed_rows::<3>(0), &f, 1.0);
-            if let Some(joint) = self.tau.iter().position(|x| !x.is_finite()) {
-                return refuse(self, NonFiniteStep::Torque { joint });
+        // q̈ into self.data.ddq, by the engine.
+        match &mut self.backend {
+            Backend::Lab => {
+                self.tau.copy_from(&self.motor);
+                if let Some(why) = lab::acceleration(model, &mut self.data, &mut self.J, &mut self.tau, self.frame, state, &f)? {
+                    return refuse(self, why);
+                }
+            }
+            #[cfg(feature = "mujoco")]
+            Backend::Mujoco(m) => {
+                m.acceleration(state.q.as_slice(), state.v.as_slice(), self.motor.as_slice(), &f, self.data.ddq.as_mut_slice())
             }
         }
-        aba(model, &mut self.data, state.q.as_slice(), state.v.as_slice(), self.tau.as_slice())?;
         if let Some(joint) = self.data.ddq.iter().position(|x| !x.is_finite()) {
             return refuse(self, NonFiniteStep::Acceleration { joint });
         }
