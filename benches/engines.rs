@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("engine_step");
     g.throughput(Throughput::Elements(STEPS as u64));
     for (robot, cfg) in robots() {
-        let model = task_space_control::cli::load_model_locked(cfg.urdf.as_deref(), &cfg.lock_joints).expect("model");
+        let model = task_space_control::model::load_model_locked(cfg.urdf.as_deref(), &cfg.lock_joints).expect("model");
         let recorded = record(&model, &cfg);
         for &engine in &engines {
             let mut on = cfg.clone();

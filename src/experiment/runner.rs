@@ -60,7 +60,7 @@ impl Experiment {
             Engine::Lab => Simulator::new(&session.model, session.task.frame, session.config.sim.clone())?,
             // An engine that loads the robot: the URDF the model was built from.
             _ => {
-                let urdf = robot_urdf(session.config.urdf.as_deref())?;
+                let urdf = crate::model::urdf_text(session.config.urdf.as_deref())?;
                 let source = RobotSource { urdf: &urdf, lock_joints: &session.config.lock_joints };
                 Simulator::with_robot(&session.model, session.task.frame, session.config.sim.clone(), source)?
             }
@@ -224,15 +224,6 @@ impl Experiment {
     }
 }
 
-/// The text of the URDF at `path`, or of the built-in UR5 without one:
-/// the robot an [`ExperimentConfig`] names (`urdf:`).
-pub fn robot_urdf(path: Option<&str>) -> Result<std::borrow::Cow<'static, str>> {
-    match path {
-        Some(p) => std::fs::read_to_string(p).map(Into::into).map_err(|source| Error::Io { path: p.into(), source }),
-        None => Ok(crate::cli::UR5_URDF.into()),
-    }
-}
-
 /// Builds and runs a preset with overrides; returns the experiment (for its
 /// final state), its log and how it ended.
 pub fn run_preset(name: &str, sets: &[String], model: Model) -> Result<(Experiment, LogBuffer, RunOutcome)> {
@@ -255,7 +246,7 @@ mod tests {
 
     #[test]
     fn a_node_step_refuses_a_non_finite_state_and_goes_on() {
-        let model = crate::cli::load_model(None).unwrap();
+        let model = crate::model::load_model(None).unwrap();
         let cfg = ExperimentConfig::preset("2.1").unwrap();
         let mut a = Experiment::new(model.clone(), cfg.clone()).unwrap();
         let mut b = Experiment::new(model, cfg).unwrap();
@@ -286,7 +277,7 @@ mod tests {
 
     #[test]
     fn advancing_without_a_log_follows_the_logged_run_exactly() {
-        let model = crate::cli::load_model(None).unwrap();
+        let model = crate::model::load_model(None).unwrap();
         let cfg = ExperimentConfig::preset("2.3").unwrap();
         let mut a = Experiment::new(model.clone(), cfg.clone()).unwrap();
         let mut b = Experiment::new(model, cfg.clone()).unwrap();
