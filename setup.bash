@@ -25,6 +25,14 @@
 #                      (as scripts/test.sh sets it): the Panda presets'
 #                      `urdf: ${EXAMPLE_ROBOT_DATA}/...` resolve for the nodes,
 #                      panda.launch and the rostests
+#   MUJOCO_DYNAMIC_LINK_DIR, LD_LIBRARY_PATH
+#                      when the MuJoCo library is installed (found by
+#                      scripts/install_mujoco.sh --print; nothing is
+#                      installed here): its folder, which `cargo build
+#                      --features mujoco` links against and what it built
+#                      loads libmujoco.so from at run time (prepended to
+#                      LD_LIBRARY_PATH); a MUJOCO_DYNAMIC_LINK_DIR already
+#                      set is kept
 # <target> is $CARGO_TARGET_DIR if set, else target/ in this repository.
 # shellcheck shell=bash
 
@@ -67,6 +75,11 @@ else
   export TSC_MESHES=false
 fi
 
+if _tsc_mujoco="$("$_tsc_repo/scripts/install_mujoco.sh" --print 2> /dev/null)" && [ -n "$_tsc_mujoco" ]; then
+  export MUJOCO_DYNAMIC_LINK_DIR="${MUJOCO_DYNAMIC_LINK_DIR:-$_tsc_mujoco}"
+  _tsc_prepend LD_LIBRARY_PATH "$MUJOCO_DYNAMIC_LINK_DIR"
+fi
+
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 if [ -z "${ROS_IP:-}" ] && [ -z "${ROS_HOSTNAME:-}" ]; then
   export ROS_HOSTNAME=localhost
@@ -78,4 +91,4 @@ if [ ! -x "$_tsc_target/devel/lib/task_space_control/sim_node" ]; then
 fi
 
 unset -f _tsc_prepend
-unset _tsc_repo _tsc_target _tsc_robot_data
+unset _tsc_repo _tsc_target _tsc_robot_data _tsc_mujoco

@@ -14,6 +14,10 @@
 #   scripts/build_ros.sh                  the release build
 #   scripts/build_ros.sh --profile ci     the build scripts/test.sh tests (the
 #                                         links then point into <target>/ci/)
+#   scripts/build_ros.sh --features mujoco
+#                                         the nodes with the MuJoCo engine too
+#                                         (after scripts/install_mujoco.sh and
+#                                         `source setup.bash`)
 #
 # <target> is $CARGO_TARGET_DIR, or target/ in the repository.
 # Extra arguments go to cargo (for example --locked or -j1).
