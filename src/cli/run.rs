@@ -97,10 +97,20 @@ pub fn run(args: &RunArgs) -> Result<Vec<Report>> {
         for s in &args.sets {
             cfg.set(s).map_err(|e| Error::Config(format!("exercise {name}: --set {s}: {}", reason(&e))))?;
         }
-        let model = load_model_locked(args.urdf.as_deref().or(cfg.urdf.as_deref()), &cfg.lock_joints).map_err(ctx)?;
+        if let Some(urdf) = &args.urdf {
+            // The robot of the run, for the controller's model and for an
+            // engine that loads the URDF itself.
+            cfg.urdf = Some(urdf.clone());
+        }
+        let model = load_model_locked(cfg.urdf.as_deref(), &cfg.lock_joints).map_err(ctx)?;
         let warnings: Vec<String> = check_gains(&model, &cfg).map_err(ctx)?.iter().map(|w| format!("exercise {name}: {w}")).collect();
         if args.strict && !warnings.is_empty() {
             return Err(Error::Config(format!("--strict: {}", warnings.join("; "))));
+        }
+        if !cfg.sim.engine.is_lab() {
+            // An engine that loads the URDF itself (MuJoCo) refuses a robot
+            // it cannot load here, before any exercise runs.
+            Experiment::new(model.clone(), cfg.clone())?;
         }
         for w in &warnings {
             eprintln!("warning: {w}");

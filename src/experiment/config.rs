@@ -245,11 +245,8 @@ impl ExperimentConfig {
                 self.sim.ext_force = [f[0], f[1], f[2]];
             }
             "ext_force_start" => self.sim.ext_force_start = scalar()?,
-            "engine" => {
-                let engine = Engine::parse(name, value)?;
-                engine.check_built()?;
-                self.sim.engine = engine;
-            }
+            // A build without the engine refuses it when the simulator is built.
+            "engine" => self.sim.engine = Engine::parse(name, value)?,
             // The controller's limits and the arm's actuators alike.
             "torque_limits" => {
                 self.limits.set_value(name, value)?;

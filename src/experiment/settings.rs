@@ -48,6 +48,12 @@ pub const SETTINGS: &[Setting] = &[
     Setting { name: "ext_force", takes: "3 numbers", example: "0,0,100", what: "external force on the controlled frame, world axes (N)" },
     Setting { name: "ext_force_start", takes: "a number", example: "2.5", what: "the force acts for t > this (s)" },
     Setting {
+        name: "engine",
+        takes: "`lab` or `mujoco`",
+        example: "mujoco",
+        what: "the simulator's engine: the lab's ABA, or MuJoCo on the same URDF (a build with the cargo feature `mujoco`)",
+    },
+    Setting {
         name: "torque_limits",
         takes: "`urdf`, `none`, or one number per joint",
         example: "urdf",

@@ -342,6 +342,14 @@ mod tests {
         let frame = model.frame_id("arm").unwrap();
         let e = MujocoEngine::new(&model, RobotSource { urdf, lock_joints: &[] }, frame, 1e-3).unwrap_err().to_string();
         assert!(e.contains("the mujoco engine cannot use the URDF `ghost_arm`") && e.contains("mass"), "{e}");
+        // The UR5 with a wrist inertia no body can have (izz > ixx + iyy):
+        // positive definite, so the controller's model takes it; MuJoCo's
+        // compiler does not.
+        let at = UR5.find("<link name=\"wrist_3_link\"").unwrap();
+        let impossible = format!("{}{}", &UR5[..at], UR5[at..].replacen(r#"izz="0.033822""#, r#"izz="0.33822""#, 1));
+        let model = Model::from_urdf_str(&impossible).unwrap();
+        let e = MujocoEngine::new(&model, RobotSource { urdf: &impossible, lock_joints: &[] }, 0, 1e-3).unwrap_err().to_string();
+        assert!(e.contains("the mujoco engine cannot use the URDF `ur5`") && e.contains("inertia"), "{e}");
         // A locked joint that is not in the URDF is named.
         let e = MujocoEngine::new(&Model::from_urdf_str(UR5).unwrap(), RobotSource { urdf: UR5, lock_joints: &["elbow".into()] }, 0, 1e-3)
             .unwrap_err()

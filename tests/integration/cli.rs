@@ -483,3 +483,62 @@ fn a_value_wrong_for_the_model_or_the_exercise_is_one_line_naming_it() {
     }
     assert!(!dir.exists(), "nothing ran");
 }
+
+// ---- the engine ----
+
+#[cfg(not(feature = "mujoco"))]
+#[test]
+fn a_build_without_mujoco_refuses_engine_mujoco_naming_the_feature_and_the_script() {
+    // From --set and from a preset's `sim:`, before anything runs.
+    let dir = tmpdir("no_mujoco");
+    let out = bin().args(["run", "1.6", "2.2", "--quiet", "--set", "engine=mujoco", "--out"]).arg(&dir).output().unwrap();
+    let err = stderr(&out);
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("cargo feature `mujoco`") && err.contains("scripts/install_mujoco.sh"), "{err}");
+    assert!(!dir.exists(), "nothing ran");
+    std::fs::create_dir_all(&dir).unwrap();
+    let yaml = dir.join("on_mujoco.yaml");
+    std::fs::write(
+        &yaml,
+        "exercise: on_mujoco\ntitle: t\ncontroller: { kind: cartesian_pd }\nposition: { type: sine }\nsim: { engine: mujoco }\n",
+    )
+    .unwrap();
+    let out = bin().args(["run", yaml.to_str().unwrap(), "--quiet", "--out"]).arg(dir.join("out")).output().unwrap();
+    let err = stderr(&out);
+    assert!(!out.status.success() && err.contains("cargo feature `mujoco`"), "{err}");
+    // A name that is no engine is refused, naming the setting.
+    let out = bin().args(["run", "1.6", "--quiet", "--set", "engine=bullet"]).output().unwrap();
+    assert!(stderr(&out).contains("`engine` takes lab or mujoco, got `bullet`"), "{}", stderr(&out));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[cfg(feature = "mujoco")]
+#[test]
+fn run_on_mujoco_writes_the_lab_runs_figures() {
+    // `run 2.3 --set engine=mujoco`: the same run as on the lab engine, so
+    // the same metrics to the digits printed.
+    let dir = tmpdir("mujoco");
+    ok(&["run", "2.3", "--quiet", "--set", "engine=mujoco", "--set", "duration=2"], Some(&dir.join("mujoco")));
+    ok(&["run", "2.3", "--quiet", "--set", "duration=2"], Some(&dir.join("lab")));
+    let (mj, lab) = (steady_state_error(&dir.join("mujoco"), "2.3"), steady_state_error(&dir.join("lab"), "2.3"));
+    assert!((mj - lab).abs() < 1e-9 && lab > 1e-3, "steady-state error {mj} on MuJoCo, {lab} on the lab engine");
+    // A URDF MuJoCo cannot load is refused by name before anything runs:
+    // the UR5 with a wrist inertia no body can have (izz > ixx + iyy;
+    // positive definite, so the lab's model takes it).
+    let ur5 = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/ur5.urdf")).unwrap();
+    let at = ur5.find("<link name=\"wrist_3_link\"").unwrap();
+    let bad = format!("{}{}", &ur5[..at], ur5[at..].replacen(r#"izz="0.033822""#, r#"izz="0.33822""#, 1));
+    let urdf = dir.join("impossible_inertia.urdf");
+    std::fs::write(&urdf, bad).unwrap();
+    ok(&["run", "1.6", "--quiet", "--set", "duration=0.1", "--urdf", urdf.to_str().unwrap()], Some(&dir.join("lab_takes_it")));
+    let out = bin()
+        .args(["run", "1.6", "2.2", "--quiet", "--set", "engine=mujoco", "--urdf", urdf.to_str().unwrap()])
+        .arg("--out")
+        .arg(dir.join("impossible"))
+        .output()
+        .unwrap();
+    let err = stderr(&out);
+    assert!(!out.status.success() && err.contains("the mujoco engine cannot use the URDF `ur5`"), "{err}");
+    assert!(!dir.join("impossible").exists(), "nothing ran");
+    let _ = std::fs::remove_dir_all(&dir);
+}
