@@ -5,7 +5,8 @@
 #
 # 1. installs what the tests need on a fresh Debian 12 machine: Debian's ROS 1
 #    packages and a font for the plots (apt-get, as root or through sudo),
-#    and example-robot-data, the UR5's meshes and the Panda (pip);
+#    example-robot-data, the UR5's meshes and the Panda (pip), and the
+#    MuJoCo library (pip, scripts/install_mujoco.sh) for the `mujoco` feature;
 # 2. gates: `cargo fmt --check`; clippy on every target with warnings as
 #    errors, and the docs with rustdoc's warnings as errors, each without
 #    and with the `ros` feature;
@@ -17,7 +18,7 @@
 #
 # Steps 3 and 4 share one build: the `ci` profile of Cargo.toml (release's
 # optimisation without what only the benchmarks need; the same results bit
-# for bit) with the `ros` feature. A failed gate or test does not stop the
+# for bit) with the `ros` and `mujoco` features. A failed gate or test does not stop the
 # run: everything runs, and the exit status says whether all passed. At the
 # end it prints each phase's time and outcome.
 #
@@ -32,8 +33,10 @@ cd "$repo"
 ros=1
 [ "${TSC_SKIP_ROS:-0}" = 1 ] && ros=0
 profile=(--profile ci)
-features=()
-[ "$ros" = 1 ] && features=(--features ros)
+# MuJoCo (the `mujoco` feature, the second engine) is in every build that
+# tests: its library comes from scripts/install_mujoco.sh (pip).
+features=(--features mujoco)
+[ "$ros" = 1 ] && features=(--features ros,mujoco)
 
 # Phases: `check NAME CMD...` runs one; its time and outcome go in the
 # table printed at the end (on any exit). A failed check does not stop the
@@ -121,17 +124,21 @@ robot_data() {
 }
 must "example-robot-data (pip)" robot_data
 
+# The MuJoCo library (pip wheel) that the `mujoco` feature links, and where
+# the test binaries and the nodes load it from.
+mujoco_lib() {
+  MUJOCO_DYNAMIC_LINK_DIR="$(scripts/install_mujoco.sh)" && export MUJOCO_DYNAMIC_LINK_DIR || return
+  export LD_LIBRARY_PATH="$MUJOCO_DYNAMIC_LINK_DIR${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+}
+must "MuJoCo library (pip)" mujoco_lib
+
 must "cargo fetch" cargo fetch --locked
 
 check "cargo fmt --check" cargo fmt --check || true
 check "cargo clippy --all-targets -D warnings" cargo clippy --locked --all-targets -- -D warnings || true
-if [ "$ros" = 1 ]; then
-  check "cargo clippy --all-targets --features ros -D warnings" cargo clippy --locked --all-targets --features ros -- -D warnings || true
-fi
+check "cargo clippy --all-targets ${features[*]} -D warnings" cargo clippy --locked --all-targets "${features[@]}" -- -D warnings || true
 check "cargo doc -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps || true
-if [ "$ros" = 1 ]; then
-  check "cargo doc --features ros -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps --features ros || true
-fi
+check "cargo doc ${features[*]} -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps "${features[@]}" || true
 
 cargo_test() {
   cargo test --locked --no-fail-fast "${profile[@]}" "${features[@]}" && return 0
@@ -150,7 +157,7 @@ fi
 
 # The nodes and examples cargo test has just built (the same profile and
 # features: nothing is compiled again), linked for roslaunch.
-must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}"
+must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}" --features mujoco
 
 check "rostest" scripts/run_rostests.sh || true
 
