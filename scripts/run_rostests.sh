@@ -12,7 +12,9 @@
 # one's output printed whole when it ends. The tests that check rates or
 # wall-clock delays (the list `alone` below) run afterwards one at a time,
 # with nothing beside them: on 2 shared cores a neighbour costs them their
-# timing. TSC_ROSTEST_JOBS=1 runs every test alone.
+# timing. TSC_ROSTEST_JOBS=1 runs every test alone. With
+# TSC_ROSTEST_AFTER_PID set, the tests that run alone wait until that
+# process has ended (scripts/test.sh runs the soak beside the others).
 #
 # The last line printed is
 #   rostest: N passed, M failed
@@ -186,6 +188,17 @@ done
 while [ "${#running[@]}" -gt 0 ]; do
   reap_one
 done
+
+# Another run beside the side-by-side tests (scripts/test.sh: the soak)
+# ends before the ones that run alone start.
+if [ -n "${TSC_ROSTEST_AFTER_PID:-}" ] && [ "${#solo[@]}" -gt 0 ]; then
+  if kill -0 "$TSC_ROSTEST_AFTER_PID" 2>/dev/null; then
+    echo "run_rostests.sh: waiting for process $TSC_ROSTEST_AFTER_PID to end before the tests that run alone"
+  fi
+  while kill -0 "$TSC_ROSTEST_AFTER_PID" 2>/dev/null; do
+    sleep 1
+  done
+fi
 
 for entry in "${solo[@]}"; do
   t="${entry% *}"

@@ -12,8 +12,10 @@
 # 3. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner, the nodes' logic), which need no ROS;
 # 4. links the ROS nodes of that same build (scripts/build_ros.sh), runs
-#    every rostest in tests/ros/ and a 60 s soak of the realtime pair
-#    (scripts/soak.sh: no non-finite value, both nodes up to the end).
+#    every rostest in tests/ros/ (scripts/run_rostests.sh: two side by side,
+#    then the rate checks alone) and, beside the first ones, a 60 s soak of
+#    the realtime pair (scripts/soak.sh: no non-finite value, both nodes up
+#    to the end).
 #
 # Steps 3 and 4 share one build: the `ci` profile of Cargo.toml (release's
 # optimisation without what only the benchmarks need; the same results bit
@@ -152,8 +154,23 @@ fi
 # features: nothing is compiled again), linked for roslaunch.
 must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}"
 
-check "rostest" scripts/run_rostests.sh || true
-
-check "soak, ${TSC_SOAK_DURATION:-60} s" env DURATION="${TSC_SOAK_DURATION:-60}" scripts/soak.sh || true
+# The soak runs beside the rostests that run side by side (its pass/fail
+# checks are of values and of the nodes staying up, not of timing; its
+# cycle figures are reported with the load average), and the rate checks
+# among the rostests wait for it to end.
+soak_duration="${TSC_SOAK_DURATION:-60}"
+soak_log="$(mktemp "${TMPDIR:-/tmp}/test_sh_soak.XXXXXX")"
+env DURATION="$soak_duration" scripts/soak.sh >"$soak_log" 2>&1 &
+soak_pid=$!
+check "rostest (and the soak, beside the side-by-side ones)" \
+  env TSC_ROSTEST_AFTER_PID="$soak_pid" scripts/run_rostests.sh || true
+soak() {
+  local rc=0
+  wait "$soak_pid" || rc=$?
+  cat "$soak_log"
+  rm -f "$soak_log"
+  return "$rc"
+}
+check "soak, $soak_duration s (its result)" soak || true
 
 [ "${#failures[@]}" -eq 0 ]
