@@ -36,9 +36,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::kinematics::{shift_inertia, with_joint, JointOps};
+use super::joint_ops::{shift_inertia, with_joint, JointOps};
 use crate::error::Result;
-use crate::model::{crba_node_index, tree, Data, JointConst, Model, Rot3};
+use crate::model::{crba_node_index, tree, Data, JointConst, Model, RevPath, Rot3};
 use crate::spatial::{sin_cos, Force, OriginInertia, Se3};
 
 /// A composite inertia about the joint origin with the symmetric rotational
@@ -63,7 +63,7 @@ impl Crb {
         Crb { m: y[0], h: [y[1], y[2], y[3]], I: [y[4], y[5], y[6], y[7], y[8], y[9]] }
     }
     #[inline(always)]
-    fn to_origin(&self) -> OriginInertia {
+    fn origin_inertia(&self) -> OriginInertia {
         let I = &self.I;
         OriginInertia {
             m: self.m,
@@ -468,7 +468,7 @@ fn node_other(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut
 #[allow(clippy::too_many_arguments)]
 fn node_general(model: &Model, liMi: &[Se3], i: usize, Y: &Crb, up: bool, Fs: &mut [[f64; 6]], mut out: MOut, yp: &mut Crb) {
     let jm = &model.joints[i];
-    let y = Y.to_origin();
+    let y = Y.origin_inertia();
     let X = &liMi[i];
     let F = y.mul_motion(&jm.motion_subspace());
     let (F0, Fk) = Fs.split_first_mut().expect("joint i is in its subtree");
@@ -544,13 +544,13 @@ fn placement_general(model: &Model, i: usize, q: f64, s: f64, c: f64) -> Se3 {
 #[inline(always)]
 fn joint_rotation(model: &Model, liMi: &mut [Se3], i: usize, jc: &JointConst, q: f64) -> (f64, f64) {
     match jc.code {
-        0 => {
+        RevPath::General => {
             let (s, c) = if jc.revolute { sin_cos(q) } else { (0.0, 1.0) };
             liMi[i] = placement_general(model, i, q, s, c);
             (s, c)
         }
         // Rot_K(θ)·Rot_K(q) = Rot_K(θ + q).
-        1 | 6 | 11 => {
+        RevPath::XAboutX | RevPath::YAboutY | RevPath::ZAboutZ => {
             let (s, c) = sin_cos(q);
             (jc.pl_sc.0 * c + jc.pl_sc.1 * s, jc.pl_sc.1 * c - jc.pl_sc.0 * s)
         }
@@ -598,9 +598,9 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             continue;
         }
         if flow & tree::MEM_FIRST != 0 {
-            data.Ycrb[p] = share.to_origin();
+            data.Ycrb[p] = share.origin_inertia();
         } else {
-            data.Ycrb[p].add_assign(&share.to_origin());
+            data.Ycrb[p].add_assign(&share.origin_inertia());
         }
     }
     Ok(())

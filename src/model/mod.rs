@@ -12,12 +12,15 @@
 //! merged into the body of the nearest movable ancestor (their inertias are
 //! added) and remain addressable as [`Frame`]s.
 
+mod builtin;
 mod data;
 mod joint;
 mod urdf;
 
+pub use builtin::{load_model, load_model_locked, urdf_text, UR5_URDF};
 pub use data::Data;
-pub use joint::{crba_node_index, Axis, JointConst, JointKind, JointModel, Rot3};
+pub(crate) use joint::{crba_node_index, JointConst, KinPath, RevPath, Translation};
+pub use joint::{Axis, JointKind, JointModel, Rot3};
 
 use nalgebra::{DVector, Vector3};
 

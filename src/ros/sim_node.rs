@@ -8,7 +8,7 @@
 //!   model's joint names in order, q, q̇, effort = the torque applied in the
 //!   step that led to this state (zeros at the start); header.stamp = the
 //!   simulated time (step k · dt in whole nanoseconds, see
-//!   `interface::StepClock`), frame_id "";
+//!   `node::clock::StepClock`), frame_id "";
 //! * publishes `/clock` (rosgraph_msgs/Clock) with the same time, so nodes
 //!   with `use_sim_time` follow the simulation;
 //! * takes `/command` (sensor_msgs/JointState, matched by name: position =
@@ -22,7 +22,7 @@
 //! * serves the external force by dynamic_reconfigure (`dynparam set
 //!   /sim_node ...`): `force_on`, `force_magnitude` (N, up to
 //!   `~max_wrench`), `force_direction_x/y/z` (world); a set acts from that
-//!   step on, as a `/wrench` does (`ros::dynamic_reconfigure`).
+//!   step on, as a `/wrench` does (`ros::reconfigure`).
 //!
 //! Modes (`~mode`):
 //!
@@ -45,13 +45,16 @@
 //! and `/command` comes in through a `tcpros::DirectSubscriber`, both
 //! written and read by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is
 //! how long the lockstep loop polls for the answer before it blocks.
+//! `~lanes` false (read at the start; default true) takes them, and
+//! `/wrench`, through rosrust's own publisher and subscribers instead
+//! (docs/transport.md).
 //!
 //! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
 //! and exits cleanly; without them the simulation runs until shutdown.
 //!
 //! `~stats_file` PATH (for `scripts/bench_ros.sh`): at the end of the run,
 //! write JSON with the steps, the wall-clock time and steps/s, and the
-//! timing of `interface::CycleStats`: per state, the wall time from
+//! timing of `node::cycle_stats::CycleStats`: per state, the wall time from
 //! publishing it to receiving the `/command` stamped like it (p50, p99,
 //! max), and the missed cycles (see there). It records into buffers
 //! allocated before the run, so it adds no allocation to the loop.
@@ -85,12 +88,17 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use super::dynamic_reconfigure::ForceSettings;
-use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::reconfigure::ForceSettings;
+use super::tcpros::{Publisher, Subscriber, Transport};
 use super::*;
-use crate::interface::{CycleStats, JointCommand, Refusals, StateBounds, StepClock, StepGuard};
-use crate::sim::{JointImpedance, SimSetup, SimState, Simulator, StepOutcome, Watchdog, SIM_SETTINGS};
-use crate::tcpros_wire::check_joint_state;
+use crate::node::clock::StepClock;
+use crate::node::command::JointCommand;
+use crate::node::cycle_stats::CycleStats;
+use crate::node::input::{Refusals, StateBounds, StepGuard};
+use crate::node::sim_setup::{SimSetup, SIM_SETTINGS};
+use crate::node::tcpros::check_joint_state;
+use crate::node::watchdog::Watchdog;
+use crate::sim::{JointImpedance, SimState, Simulator, StepOutcome};
 use crate::Model;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
@@ -113,6 +121,7 @@ const NODE_OPTIONS: &[&str] = &[
     "stats_file",
     "spin_us",
     "tcpros_lane",
+    "lanes",
     "max_wrench",
     "max_joint_position",
     "max_joint_velocity",
@@ -136,6 +145,8 @@ struct Options {
     real_time_factor: f64,
     stats_file: Option<String>,
     spin: Duration,
+    /// `~lanes`: how `/joint_states`, `/command` and `/wrench` travel.
+    transport: Transport,
     max_wrench: f64,
     status_period: f64,
     bounds: StateBounds,
@@ -182,6 +193,7 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refu
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
         stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
         spin: option_spin(params, NODE),
+        transport: option_transport(params, NODE),
     }
 }
 
@@ -205,7 +217,7 @@ impl Bench {
 }
 
 /// `/command`, read in the loop's own thread.
-type Commands = DirectSubscriber<JointState>;
+type Commands = Subscriber<JointState>;
 
 /// Everything the loops share.
 struct Sim {
@@ -218,11 +230,11 @@ struct Sim {
     command: JointCommand,
     tau: Vec<f64>,
     step: u64,
-    joint_states: DirectPublisher<Exact<JointState>>,
+    joint_states: Publisher<Exact<JointState>>,
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     wrench: WrenchInput,
-    /// The force as a dynamic_reconfigure server (`ros::dynamic_reconfigure`).
+    /// The force as a dynamic_reconfigure server (`ros::reconfigure`).
     force: ForceSettings,
     bench: Option<Bench>,
     status: rosrust::Publisher<StringMsg>,
@@ -505,7 +517,7 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
     let mut holding = true;
     rosrust::ros_info!("{}: realtime run at {:.0} Hz", NODE, 1.0 / s.sim.config.dt);
     s.publish();
-    while rosrust::is_ok() && !opts.steps.is_some_and(|n| s.step >= n) {
+    while rosrust::is_ok() && opts.steps.is_none_or(|n| s.step < n) {
         let lateness = Instant::now().saturating_duration_since(deadline);
         take_commands(s, commands, &mut watchdog, origin, None);
         s.step_starts(lateness);
@@ -628,11 +640,11 @@ fn run() -> Result<(), String> {
         opts.steps.map(|n| format!(", {n} steps")).unwrap_or_default()
     );
 
-    let joint_states = DirectPublisher::<Exact<JointState>>::new("/joint_states", 1000)?;
+    let joint_states = Publisher::<Exact<JointState>>::new("/joint_states", 1000, opts.transport)?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
-    let mut commands = Commands::new("/command", check_joint_state)?;
-    let wrench = WrenchInput::new(NODE, opts.max_wrench)?;
+    let mut commands = Commands::new("/command", check_joint_state, opts.transport)?;
+    let wrench = WrenchInput::new(NODE, opts.max_wrench, opts.transport)?;
     let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| format!("cannot advertise ~status: {e}"))?;
     status.set_latching(true);
 

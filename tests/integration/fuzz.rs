@@ -11,13 +11,14 @@
 use proptest::prelude::*;
 use proptest::sample::Index;
 
-use task_space_control::cli::load_model;
 use task_space_control::control::{ControllerKind, LimitsConfig, TorqueLimiter, TorqueLimits};
 use task_space_control::experiment::{Experiment, ExperimentConfig, PRESETS};
-use task_space_control::sim::{SimSetup, SimState, Simulator, StepOutcome};
-use task_space_control::tcpros_wire::{
+use task_space_control::model::load_model;
+use task_space_control::node::sim_setup::SimSetup;
+use task_space_control::node::tcpros::{
     check_joint_state, check_pose_stamped, check_wrench_stamped, decode_header, encode_header, FrameBuffer, MAX_FRAME,
 };
+use task_space_control::sim::{SimState, Simulator, StepOutcome};
 use task_space_control::{Error, Model};
 
 /// `cases` per property unless `PROPTEST_CASES` says otherwise. A failing
@@ -614,6 +615,9 @@ fn list(v: &[f64]) -> String {
     v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(",")
 }
 
+/// A check of a configuration.
+type ConfigCheck = Box<dyn Fn(&ExperimentConfig) -> bool>;
+
 proptest! {
     #![proptest_config(config(256))]
 
@@ -622,7 +626,7 @@ proptest! {
     #[test]
     fn valid_settings_take_effect(v in valid()) {
         let mut cfg = ExperimentConfig::preset("2.1").unwrap();
-        let (assignment, check): (String, Box<dyn Fn(&ExperimentConfig) -> bool>) = match v.clone() {
+        let (assignment, check): (String, ConfigCheck) = match v.clone() {
             Valid::Gain(g, x) => (format!("{g}={x:?}"), Box::new(move |c| gain(c, g) == [x; 3])),
             Valid::Gain3(g, x) => (format!("{g}={}", list(&x)), Box::new(move |c| gain(c, g) == x)),
             Valid::Q0(q) => (format!("q0={}", list(&q)), Box::new(move |c| c.q0 == q.to_vec())),

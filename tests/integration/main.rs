@@ -15,6 +15,8 @@
 mod any_arm;
 #[path = "cli.rs"]
 mod cli;
+#[path = "docs_tables.rs"]
+mod docs_tables;
 #[path = "dynamics_identities.rs"]
 mod dynamics_identities;
 #[path = "examples.rs"]
@@ -25,10 +27,15 @@ mod fuzz;
 mod lab_claims;
 #[path = "lab_jacobian.rs"]
 mod lab_jacobian;
+#[path = "layers.rs"]
+mod layers;
 #[path = "limits.rs"]
 mod limits;
 #[path = "locosim_replay.rs"]
 mod locosim_replay;
+#[cfg(feature = "mujoco")]
+#[path = "mujoco_engine.rs"]
+mod mujoco_engine;
 #[path = "null_space.rs"]
 mod null_space;
 #[path = "pinocchio_fixtures.rs"]

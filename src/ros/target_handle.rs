@@ -21,11 +21,11 @@
 use std::time::Instant;
 
 use crate::experiment::ControlSession;
-use crate::interface::Refusals;
-use crate::target_handle::{
+use crate::node::input::Refusals;
+use crate::node::target_handle::{
     handle_pose, handle_spec, HandleFeedback, HandlePose, Publish, TargetHandle, DEFAULT_POSE_RATE, HANDLE_NAMESPACE,
 };
-use crate::tcpros_wire::check_interactive_marker_feedback;
+use crate::node::tcpros::check_interactive_marker_feedback;
 use rosrust_msg::geometry_msgs::{Point, Pose, Quaternion, Vector3 as Vector3Msg};
 use rosrust_msg::std_msgs::{ColorRGBA, Header};
 use rosrust_msg::visualization_msgs::{
@@ -33,7 +33,7 @@ use rosrust_msg::visualization_msgs::{
     InteractiveMarkerUpdate, Marker,
 };
 
-use super::tcpros::DirectSubscriber;
+use super::tcpros::{Subscriber, Transport};
 
 /// The `~target_handle` interactive marker server.
 pub struct TargetHandleServer {
@@ -43,7 +43,7 @@ pub struct TargetHandleServer {
     server_id: String,
     init: rosrust::Publisher<InteractiveMarkerInit>,
     update: rosrust::Publisher<InteractiveMarkerUpdate>,
-    feedback: DirectSubscriber<InteractiveMarkerFeedback>,
+    feedback: Subscriber<InteractiveMarkerFeedback>,
     origin: Instant,
 }
 
@@ -74,7 +74,7 @@ fn marker_msg(pose: &HandlePose) -> InteractiveMarker {
             InteractiveMarkerControl {
                 name: c.name.to_string(),
                 orientation: Quaternion { x, y, z, w },
-                orientation_mode: InteractiveMarkerControl::INHERIT as u8,
+                orientation_mode: InteractiveMarkerControl::INHERIT,
                 interaction_mode: c.interaction.mode(),
                 always_visible: c.sphere.is_some(),
                 markers,
@@ -97,8 +97,9 @@ fn marker_msg(pose: &HandlePose) -> InteractiveMarker {
 
 impl TargetHandleServer {
     /// Advertises the server with the handle where `session` wants the end
-    /// effector at time `t`, and publishes the init.
-    pub fn new(node: &'static str, session: &ControlSession, t: f64) -> Result<Self, String> {
+    /// effector at time `t`, and publishes the init; the feedback comes over
+    /// `transport`.
+    pub fn new(node: &'static str, session: &ControlSession, t: f64, transport: Transport) -> Result<Self, String> {
         let ns = format!("~{HANDLE_NAMESPACE}");
         let start = handle_pose(session, t);
         let state = TargetHandle::new(0.0, start, DEFAULT_POSE_RATE).map_err(|e| e.to_string())?;
@@ -106,7 +107,7 @@ impl TargetHandleServer {
         let mut init = rosrust::publish(&format!("{ns}/update_full"), 10).map_err(|e| adv(e, "update_full"))?;
         init.set_latching(true);
         let update = rosrust::publish(&format!("{ns}/update"), 100).map_err(|e| adv(e, "update"))?;
-        let feedback = DirectSubscriber::new(&format!("{ns}/feedback"), check_interactive_marker_feedback)?;
+        let feedback = Subscriber::new(&format!("{ns}/feedback"), check_interactive_marker_feedback, transport)?;
         let mut server =
             Self { node, state, marker: marker_msg(&start), server_id: rosrust::name(), init, update, feedback, origin: Instant::now() };
         server.publish_init();
@@ -175,11 +176,11 @@ impl TargetHandleServer {
                 pose: self.marker.pose.clone(),
                 name: self.marker.name.clone(),
             };
-            self.publish_update(InteractiveMarkerUpdate::UPDATE as u8, vec![pose]);
+            self.publish_update(InteractiveMarkerUpdate::UPDATE, vec![pose]);
             self.publish_init();
         }
         if keep_alive.is_some() {
-            self.publish_update(InteractiveMarkerUpdate::KEEP_ALIVE as u8, Vec::new());
+            self.publish_update(InteractiveMarkerUpdate::KEEP_ALIVE, Vec::new());
         }
     }
 
