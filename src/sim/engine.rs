@@ -60,9 +60,15 @@ impl Engine {
     /// Whether this build has the engine; `Err` names the cargo feature
     /// and the install script when it has not.
     pub fn check_built(self) -> Result<()> {
+        self.check_in_build(cfg!(feature = "mujoco"))
+    }
+
+    /// [`check_built`](Self::check_built) for a build that has MuJoCo or
+    /// not (`mujoco_built`), so that both answers are tested in any build.
+    fn check_in_build(self, mujoco_built: bool) -> Result<()> {
         match self {
             Engine::Lab => Ok(()),
-            Engine::Mujoco if cfg!(feature = "mujoco") => Ok(()),
+            Engine::Mujoco if mujoco_built => Ok(()),
             Engine::Mujoco => Err(Error::Config(MUJOCO_NOT_BUILT.into())),
         }
     }
@@ -82,4 +88,28 @@ pub struct RobotSource<'a> {
     pub urdf: &'a str,
     /// Movable joints of the URDF made fixed at zero.
     pub lock_joints: &'a [String],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_build_without_mujoco_names_the_feature_and_the_install_script() {
+        let err = Engine::Mujoco.check_in_build(false).unwrap_err().to_string();
+        assert!(err.contains("cargo feature `mujoco`") && err.contains("scripts/install_mujoco.sh"), "{err}");
+        assert!(Engine::Mujoco.check_in_build(true).is_ok());
+        assert!(Engine::Lab.check_in_build(false).is_ok() && Engine::Lab.check_in_build(true).is_ok());
+        // This build answers as its feature says.
+        assert_eq!(Engine::Mujoco.check_built().is_ok(), cfg!(feature = "mujoco"));
+    }
+
+    #[test]
+    fn names_parse_back_and_others_are_refused_by_name() {
+        for e in Engine::ALL {
+            assert_eq!(Engine::parse("engine", e.name()).unwrap(), e);
+        }
+        let err = Engine::parse("engine", "bullet").unwrap_err().to_string();
+        assert!(err.contains("`engine` takes lab or mujoco, got `bullet`"), "{err}");
+    }
 }
