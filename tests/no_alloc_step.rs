@@ -1,5 +1,5 @@
-//! A closed-loop step (task state update, reference, control law, log row,
-//! simulator step) allocates nothing: once an `Experiment` and its log
+//! A closed-loop step (measurement, task state update, reference, control
+//! law, log row, simulator step) allocates nothing: once an `Experiment` and its log
 //! (`new_log()`, which reserves the whole run) exist, a counting global
 //! allocator sees zero allocations across every `step` of the run.
 //!
@@ -143,6 +143,16 @@ fn step_with_torque_limits_and_rate_limit_does_not_allocate() {
     assert_no_allocation("3.6", &["torque_limits=urdf"]);
     assert_no_allocation("3.6", &["torque_limits=urdf", "torque_rate_limit=1000"]);
     assert_no_allocation("2.3", &["torque_limits=100,100,100,20,20,20", "torque_rate_limit=500"]);
+}
+
+#[test]
+fn step_with_a_real_arms_imperfections_does_not_allocate() {
+    // The simulator's own model with a payload, the implicit damping and
+    // friction, the armature; the sensors' delay line and noise, and the
+    // true state logged apart from the measured one.
+    assert_no_allocation("2.1", &["payload=1", "payload_com=0,0,0.05", "joint_damping=0.5", "joint_friction=2", "armature=0.1"]);
+    assert_no_allocation("3.1", &["noise_q=1e-4", "noise_qd=1e-2", "seed=3"]);
+    assert_no_allocation("1.6", &["delay_steps=2", "noise_qd=1e-2", "joint_friction=1,1,1,0.2,0.2,0.2"]);
 }
 
 #[test]

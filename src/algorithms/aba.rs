@@ -9,6 +9,13 @@
 //! velocities, world frame), `data.oa_gf` (body accelerations with gravity,
 //! world frame), the ABA buffers and `data.ddq`. `data.v` and `data.a_gf`
 //! (joint-frame quantities) are not touched.
+//!
+//! [`aba_with_armature`] adds a diagonal to the mass matrix, the motors'
+//! reflected rotor inertia (Pinocchio's `model.armature`): q̈ = (M(q) +
+//! diag(armature))⁻¹(τ − h(q, q̇)). Featherstone's D_i = Sᵢᵀ Iᴬᵢ Sᵢ becomes
+//! Sᵢᵀ Iᴬᵢ Sᵢ + armatureᵢ, which is all the articulated recursion needs: the
+//! rotor's inertia acts on its own joint's coordinate only. RNEA leaves the
+//! armature out, so ABA(q, q̇, RNEA(q, q̇, q̈) + armature·q̈) = q̈.
 
 use nalgebra::{Matrix3, Matrix6, Vector6};
 
@@ -39,6 +46,23 @@ fn matrix6(y: &OriginInertia) -> Matrix6<f64> {
 
 /// Forward dynamics: q̈ into `data.ddq`.
 pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<()> {
+    aba_impl(model, data, q, v, tau, None)
+}
+
+/// Forward dynamics with the armature `armature` (kg·m², one entry per
+/// joint, each finite and ≥ 0) added to the diagonal of M: q̈ = (M(q) +
+/// diag(armature))⁻¹(τ − h(q, q̇)) into `data.ddq`. With an armature of
+/// zeros it is [`aba`], bit for bit.
+pub fn aba_with_armature(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64], armature: &[f64]) -> Result<()> {
+    model.check_vector("armature", armature)?;
+    if let Some(j) = armature.iter().position(|a| !(*a >= 0.0)) {
+        return Err(Error::InvalidInput(format!("armature of joint {} = {} must be ≥ 0", j + 1, armature[j])));
+    }
+    aba_impl(model, data, q, v, tau, Some(armature))
+}
+
+#[inline(always)]
+fn aba_impl(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64], armature: Option<&[f64]>) -> Result<()> {
     model.check_vector("q", q)?;
     model.check_vector("v", v)?;
     model.check_vector("tau", tau)?;
@@ -68,7 +92,10 @@ pub fn aba(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f64]) ->
     for i in (1..n).rev() {
         let S = vec6(&data.oS[i]);
         let U = data.Yaba[i] * S;
-        let D = S.dot(&U);
+        let D = match armature {
+            Some(a) => S.dot(&U) + a[i - 1],
+            None => S.dot(&U),
+        };
         if !(D > 0.0) {
             return Err(Error::Singular { what: format!("articulated inertia of joint `{}`", model.names[i]) });
         }

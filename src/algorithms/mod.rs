@@ -21,7 +21,7 @@ pub(crate) mod joint_ops;
 pub(crate) mod kinematics;
 mod rnea;
 
-pub use aba::aba;
+pub use aba::{aba, aba_with_armature};
 pub use all_terms::compute_all_terms;
 pub use crba::crba;
 pub use frames::{frame_classical_acceleration, frame_placement, frame_velocity, update_frame_placements};

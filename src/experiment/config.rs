@@ -9,7 +9,8 @@ use crate::control::{ControllerConfig, ControllerKind, LimitsConfig, NullSpace, 
 use crate::error::{Error, Result};
 use crate::model::{FrameKind, Model};
 use crate::parse::parse_vector;
-use crate::sim::SimConfig;
+use crate::sim::imperfections::{parse_delay_steps, parse_seed};
+use crate::sim::{PerJoint, SimConfig};
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
 /// The most steps a run may have (duration / dt): 10⁷, 2.8 h at 1 kHz, a
@@ -141,6 +142,7 @@ impl ExperimentConfig {
         self.position.validate()?;
         self.orientation.validate()?;
         self.sim.validate()?;
+        self.sim.check_imperfections(Some(nv))?;
         self.limits.validate(nv)?;
         self.sim.actuator_limits().validate(nv)?;
         if self.q0.len() != nv || self.q0.iter().any(|x| !x.is_finite()) {
@@ -266,11 +268,26 @@ impl ExperimentConfig {
                     _ => return Err(Error::Config(format!("`null_space` takes lab or dynamically_consistent, got `{value}`"))),
                 }
             }
+            "payload" => self.sim.payload = scalar()?,
+            "payload_com" => {
+                let c = nums()?;
+                if c.len() != 3 {
+                    return Err(Error::Config(format!("`payload_com` takes 3 numbers (x, y, z), got {}", c.len())));
+                }
+                self.sim.payload_com = [c[0], c[1], c[2]];
+            }
+            "joint_damping" => self.sim.joint_damping = PerJoint::parse(name, value)?,
+            "joint_friction" => self.sim.joint_friction = PerJoint::parse(name, value)?,
+            "armature" => self.sim.armature = PerJoint::parse(name, value)?,
+            "noise_q" => self.sim.noise_q = scalar()?,
+            "noise_qd" => self.sim.noise_qd = scalar()?,
+            "seed" => self.sim.seed = parse_seed(value)?,
+            "delay_steps" => self.sim.delay_steps = parse_delay_steps(value)?,
             "frame" => self.frame = value.to_string(),
             "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
             _ => {
                 return Err(Error::Config(format!(
-                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints)"
+                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints payload payload_com joint_damping joint_friction armature noise_q noise_qd seed delay_steps)"
                 )))
             }
         }

@@ -8,7 +8,8 @@
 //! `eo_x, eo_y, eo_z`, already an error). Also the maximum |τ| per joint
 //! (columns `tau1..tauN`) and overall, and whether the run diverged; and,
 //! from the run itself ([`LimitMetrics`], the `limits` object), how the law
-//! compares with the arm's torque, position and velocity limits.
+//! compares with the arm's torque, position and velocity limits, and the
+//! simulated arm's imperfections (the `imperfections` object).
 //!
 //! Averages are over samples (the runner logs at a fixed step).
 
@@ -19,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use super::log::LogBuffer;
 use crate::control::{JointLimitStats, TorqueLimitStats, TorqueLimits};
 use crate::error::Error;
+use crate::sim::Imperfections;
 
 /// A run has diverged when the end-effector is farther than this from the
 /// world origin \[m\].
@@ -110,6 +112,9 @@ pub struct Metrics {
     /// does not say it).
     #[serde(default)]
     pub limits: Option<LimitMetrics>,
+    /// The simulated arm's imperfections, per joint (the runner fills it).
+    #[serde(default)]
+    pub imperfections: Option<Imperfections>,
 }
 
 /// A run against the arm's limits: the torque limits the controller's
@@ -254,6 +259,7 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
         diverged: divergence_reason.is_some(),
         divergence_reason,
         limits: None,
+        imperfections: None,
     })
 }
 

@@ -35,18 +35,27 @@ fn diff(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
 }
 
-/// Writes log, plots and metrics for one run into `dir`. `outcome` is how
-/// the runner ended it: why it stopped early, if it did (it then counts as
-/// diverged), and the run against the arm's limits.
-pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: bool, outcome: &RunOutcome, dir: &Path) -> Result<Report> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
-    log.save_csv(&dir.join("log.csv"))?;
+/// The metrics of a run (`metrics.json`): those of its log, diverged if
+/// the runner stopped it early, with the run against the arm's limits and
+/// the simulated arm's imperfections.
+pub fn run_metrics(log: &LogBuffer, outcome: &RunOutcome) -> Result<Metrics> {
     let mut metrics = compute_default(log)?;
     if let Some(why) = &outcome.diverged {
         metrics.diverged = true;
         metrics.divergence_reason = Some(format!("run stopped at {why}"));
     }
     metrics.limits = Some(outcome.limits.clone());
+    metrics.imperfections = outcome.imperfections.clone();
+    Ok(metrics)
+}
+
+/// Writes log, plots and metrics for one run into `dir`. `outcome` is how
+/// the runner ended it: why it stopped early, if it did (it then counts as
+/// diverged), and the run against the arm's limits.
+pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: bool, outcome: &RunOutcome, dir: &Path) -> Result<Report> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_path_buf(), source })?;
+    log.save_csv(&dir.join("log.csv"))?;
+    let metrics = run_metrics(log, outcome)?;
     metrics.save_json(&dir.join("metrics.json"))?;
     let t = col(log, "t")?;
     let n = log.header().iter().filter(|h| h.starts_with("tau")).count();

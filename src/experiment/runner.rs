@@ -1,6 +1,11 @@
 //! Runs an exercise in-process: the controller closes the loop on the
 //! simulator at dt, every step is logged (values at the start of the step),
 //! and the run stops early if the arm diverges.
+//!
+//! The controller ticks on what the simulator's sensors measure
+//! ([`Simulator::measure`]); the log holds the arm's true state (with a
+//! measurement delay or noise, the frame's pose and velocity are computed
+//! from it apart from the controller's).
 
 use nalgebra::Vector3;
 
@@ -12,7 +17,7 @@ use crate::control::{TaskReference, TaskState};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::orientation::{orientation_error, rot2eul, Unwrapper};
-use crate::sim::{SimState, Simulator, StepOutcome};
+use crate::sim::{Imperfections, SimState, Simulator, StepOutcome};
 
 /// Joint speed beyond which a run counts as diverged (rad/s).
 pub const DIVERGED_JOINT_SPEED: f64 = 1e3;
@@ -27,6 +32,8 @@ pub struct Experiment {
     /// The simulated state.
     pub state: SimState,
     unwrapper: Unwrapper,
+    /// The frame's true state, when the controller measures another.
+    truth: Option<TaskState>,
     row: Vec<f64>,
     /// Why the run stopped early, if it did.
     pub diverged: Option<String>,
@@ -41,6 +48,8 @@ pub struct RunOutcome {
     pub diverged: Option<String>,
     /// The run against the arm's limits (for `metrics.json`).
     pub limits: LimitMetrics,
+    /// The simulated arm's imperfections (for `metrics.json`).
+    pub imperfections: Option<Imperfections>,
 }
 
 impl Experiment {
@@ -59,7 +68,8 @@ impl Experiment {
         let sim = Simulator::new(&session.model, session.task.frame, session.config.sim.clone())?;
         let state = SimState::at_rest(&session.config.q0);
         let width = lab_log_header(session.model.nv).len();
-        Ok(Self { session, sim, state, unwrapper: Unwrapper::default(), row: vec![0.0; width], diverged: None })
+        let truth = (!sim.measures_exactly()).then(|| TaskState::new(&session.model, session.task.frame));
+        Ok(Self { session, sim, state, unwrapper: Unwrapper::default(), truth, row: vec![0.0; width], diverged: None })
     }
 
     /// The configuration.
@@ -91,7 +101,11 @@ impl Experiment {
     /// step's start to `log`. Allocation-free.
     pub fn step(&mut self, log: &mut LogBuffer) -> Result<()> {
         let t = self.state.t;
-        self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice())?;
+        let (q, v) = self.sim.measure(&self.state);
+        self.session.tick(t, q, v)?;
+        if let Some(truth) = &mut self.truth {
+            truth.update(&self.session.model, self.state.q.as_slice(), self.state.v.as_slice())?;
+        }
         self.fill_row();
         log.push_row(&self.row)?;
         self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice())?;
@@ -103,7 +117,8 @@ impl Experiment {
     /// [`Experiment::step`]. Allocation-free.
     pub fn advance(&mut self) -> Result<()> {
         let t = self.state.t;
-        self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice())?;
+        let (q, v) = self.sim.measure(&self.state);
+        self.session.tick(t, q, v)?;
         self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice())?;
         Ok(())
     }
@@ -117,7 +132,8 @@ impl Experiment {
     /// offline runner uses [`Experiment::advance`], which stops there.
     pub fn try_advance(&mut self) -> Result<StepOutcome> {
         let t = self.state.t;
-        if let Err(e) = self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice()) {
+        let (q, v) = self.sim.measure(&self.state);
+        if let Err(e) = self.session.tick(t, q, v) {
             self.state.t += self.sim.config.dt;
             return Err(e);
         }
@@ -168,7 +184,7 @@ impl Experiment {
     }
 
     fn fill_row(&mut self) {
-        let s = &self.session.task;
+        let s = self.truth.as_ref().unwrap_or(&self.session.task);
         let Some(r) = self.session.last_reference() else { return };
         let tau = self.session.torque();
         let n = self.session.model.nv;
@@ -212,7 +228,8 @@ impl Experiment {
                 progress(done, total);
             }
         }
-        RunOutcome { steps: done, diverged: self.diverged.clone(), limits: self.limit_metrics() }
+        let imperfections = self.session.config.sim.imperfections(self.session.model.nv).ok();
+        RunOutcome { steps: done, diverged: self.diverged.clone(), limits: self.limit_metrics(), imperfections }
     }
 }
 

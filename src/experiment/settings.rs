@@ -79,6 +79,54 @@ pub const SETTINGS: &[Setting] = &[
         example: "wrist_3_joint",
         what: "movable joints made fixed at 0 before the model is built",
     },
+    Setting {
+        name: "payload",
+        takes: "a number ≥ 0",
+        example: "1",
+        what: "a payload at the controlled frame's origin that the controller's model does not have (kg)",
+    },
+    Setting {
+        name: "payload_com",
+        takes: "3 numbers",
+        example: "0,0,0.05",
+        what: "the payload's centre of mass in the controlled frame (m)",
+    },
+    Setting {
+        name: "joint_damping",
+        takes: "1 or one per joint, ≥ 0",
+        example: "0.5",
+        what: "viscous damping of the simulated joints (N·m·s/rad)",
+    },
+    Setting {
+        name: "joint_friction",
+        takes: "1 or one per joint, ≥ 0",
+        example: "2,2,2,0.5,0.5,0.5",
+        what: "Coulomb friction of the simulated joints, smoothed as f·tanh(q̇/1e-3) (N·m)",
+    },
+    Setting {
+        name: "armature",
+        takes: "1 or one per joint, ≥ 0",
+        example: "0.1",
+        what: "rotor inertia on the simulated arm's mass-matrix diagonal (kg·m²)",
+    },
+    Setting {
+        name: "noise_q", takes: "a number ≥ 0", example: "1e-4", what: "standard deviation of the measured positions' noise (rad)"
+    },
+    Setting {
+        name: "noise_qd",
+        takes: "a number ≥ 0",
+        example: "1e-2",
+        what: "standard deviation of the measured velocities' noise (rad/s)",
+    },
+    Setting {
+        name: "seed", takes: "a whole number ≥ 0", example: "7", what: "seed of the measurement noise: the same seed, the same run"
+    },
+    Setting {
+        name: "delay_steps",
+        takes: "a whole number ≥ 0",
+        example: "2",
+        what: "the controller measures the state this many steps late",
+    },
 ];
 
 #[cfg(test)]

@@ -9,6 +9,8 @@
 //!   same [`TorqueLimiter`] and setting as the controllers' limits)
 //!   + J_linᵀ F_ext (when t > t_force, strictly)
 //! * q̈ = M⁻¹(τ − h(q, q̇)) (ABA)
+//!   (with a real arm's damping, friction, armature and payload:
+//!   [`imperfections`])
 //! * q̇ ← q̇ + q̈ dt;  q ← q + q̇ dt + ½ dt² q̈ (with the updated q̇)
 //! * t ← t + dt
 //!
@@ -18,15 +20,23 @@
 //! says so as a [`StepOutcome`] (what a node uses: it reports and goes on);
 //! [`Simulator::step`] makes it an error (what the offline runner uses: the
 //! run has diverged).
+//!
+//! What the controller measures of the state comes from
+//! [`Simulator::measure`]: the state itself, or with `delay_steps` and
+//! `noise_q`, `noise_qd` set, a delayed and noisy one ([`imperfections`]).
 
 mod impedance;
+pub mod imperfections;
 
 pub use impedance::JointImpedance;
+pub use imperfections::{Imperfections, PerJoint, Sensors};
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::algorithms::{aba, compute_frame_jacobian, forward_kinematics, frame_placement, generalized_gravity, ReferenceFrame};
+use crate::algorithms::{
+    aba, aba_with_armature, compute_frame_jacobian, forward_kinematics, frame_placement, generalized_gravity, ReferenceFrame,
+};
 use crate::control::{LimitsConfig, TorqueLimiter, TorqueLimits};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, Model};
@@ -45,11 +55,46 @@ pub struct SimConfig {
     /// lab's), `urdf` (the `<limit effort>`), a list, or as before `true`
     /// (= urdf) / `false` (= none).
     pub torque_limits: TorqueLimits,
+    /// A payload at the controlled frame's origin (kg) that the
+    /// controller's model does not have; default 0.
+    pub payload: f64,
+    /// The payload's centre of mass in the controlled frame (m).
+    pub payload_com: [f64; 3],
+    /// Viscous joint damping (N·m·s/rad), one value or one per joint.
+    pub joint_damping: PerJoint,
+    /// Coulomb joint friction (N·m), smoothed, one value or one per joint.
+    pub joint_friction: PerJoint,
+    /// Rotor inertia added to M's diagonal (kg·m²), one value or one per
+    /// joint.
+    pub armature: PerJoint,
+    /// Standard deviation of the noise on the measured positions (rad).
+    pub noise_q: f64,
+    /// Standard deviation of the noise on the measured velocities (rad/s).
+    pub noise_qd: f64,
+    /// Seed of the measurement noise.
+    pub seed: u64,
+    /// The controller measures the state this many steps late.
+    #[serde(deserialize_with = "imperfections::whole_steps")]
+    pub delay_steps: u64,
 }
 
 impl Default for SimConfig {
     fn default() -> Self {
-        Self { dt: 1e-3, ext_force: [0.0; 3], ext_force_start: 1.0, torque_limits: TorqueLimits::None }
+        Self {
+            dt: 1e-3,
+            ext_force: [0.0; 3],
+            ext_force_start: 1.0,
+            torque_limits: TorqueLimits::None,
+            payload: 0.0,
+            payload_com: [0.0; 3],
+            joint_damping: PerJoint::default(),
+            joint_friction: PerJoint::default(),
+            armature: PerJoint::default(),
+            noise_q: 0.0,
+            noise_qd: 0.0,
+            seed: 0,
+            delay_steps: 0,
+        }
     }
 }
 
@@ -65,8 +110,53 @@ impl SimConfig {
         if self.ext_force_start.is_nan() {
             return Err(Error::Config("`ext_force_start` must be a number".into()));
         }
+        self.check_imperfections(None)?;
         // A list's length is checked against the model when the simulator is built.
         self.torque_limits.validate()
+    }
+
+    /// Checks the imperfections' values, and with `nv` the per-joint lists'
+    /// lengths; each error names the setting.
+    pub fn check_imperfections(&self, nv: Option<usize>) -> Result<()> {
+        if !(self.payload.is_finite() && self.payload >= 0.0) {
+            return Err(Error::Config(format!("`payload` = {} must be finite and ≥ 0 (kg)", self.payload)));
+        }
+        if self.payload_com.iter().any(|c| !c.is_finite()) {
+            return Err(Error::Config(format!("`payload_com` = {:?} must be finite (m)", self.payload_com)));
+        }
+        self.joint_damping.check("joint_damping", "N·m·s/rad", nv)?;
+        self.joint_friction.check("joint_friction", "N·m", nv)?;
+        self.armature.check("armature", "kg·m²", nv)?;
+        for (name, x, unit) in [("noise_q", self.noise_q, "rad"), ("noise_qd", self.noise_qd, "rad/s")] {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(Error::Config(format!("`{name}` = {x} must be finite and ≥ 0 ({unit})")));
+            }
+        }
+        if self.delay_steps > imperfections::MAX_DELAY_STEPS {
+            return Err(Error::Config(format!(
+                "`delay_steps` = {} is more than {} steps",
+                self.delay_steps,
+                imperfections::MAX_DELAY_STEPS
+            )));
+        }
+        Ok(())
+    }
+
+    /// The imperfections resolved for `nv` joints (`metrics.json`'s
+    /// `imperfections`).
+    pub fn imperfections(&self, nv: usize) -> Result<Imperfections> {
+        Ok(Imperfections {
+            payload: self.payload,
+            payload_com: self.payload_com,
+            joint_damping: self.joint_damping.resolve("joint_damping", "N·m·s/rad", nv)?,
+            joint_friction: self.joint_friction.resolve("joint_friction", "N·m", nv)?,
+            armature: self.armature.resolve("armature", "kg·m²", nv)?,
+            noise_q: self.noise_q,
+            noise_qd: self.noise_qd,
+            seed: self.seed,
+            delay_steps: self.delay_steps,
+            delay: self.delay_steps as f64 * self.dt,
+        })
     }
 
     /// The actuators' limits as a [`LimitsConfig`] (saturation, no rate limit).
@@ -174,6 +264,8 @@ pub struct Simulator {
     motor: DVector<f64>,
     actuators: TorqueLimiter,
     refused: u64,
+    arm: imperfections::Arm,
+    sensors: Sensors,
 }
 
 impl Simulator {
@@ -185,7 +277,11 @@ impl Simulator {
         }
         let n = model.nv;
         let actuators = TorqueLimiter::new(model, &config.actuator_limits(), config.dt)?;
+        let arm = imperfections::Arm::new(model, frame, &config)?;
+        let sensors = Sensors::new(n, &config);
         Ok(Self {
+            arm,
+            sensors,
             config,
             frame,
             data: Data::new(model),
@@ -201,11 +297,39 @@ impl Simulator {
 
     /// Replaces the settings (checked first; on error nothing changes). The
     /// actuators' saturation statistics carry on.
+    /// The arm's imperfections are rebuilt when they changed; the sensors
+    /// start again (delay line and noise generator) when their settings did.
     pub fn set_config(&mut self, model: &Model, config: SimConfig) -> Result<()> {
         config.validate()?;
+        let arm = imperfections::Arm::new(model, self.frame, &config)?;
         self.actuators.reconfigure(model, &config.actuator_limits(), config.dt)?;
+        let c = &self.config;
+        if (c.noise_q, c.noise_qd, c.seed, c.delay_steps) != (config.noise_q, config.noise_qd, config.seed, config.delay_steps) {
+            self.sensors = Sensors::new(model.nv, &config);
+        }
+        self.arm = arm;
         self.config = config;
         Ok(())
+    }
+
+    /// What the controller measures of `state`: the state itself, or the
+    /// state `delay_steps` steps ago with the measurement noise (see
+    /// [`imperfections`]). Call it once per step, before the step.
+    /// Allocation-free.
+    pub fn measure<'a>(&'a mut self, state: &'a SimState) -> (&'a [f64], &'a [f64]) {
+        self.sensors.measure(state.q.as_slice(), state.v.as_slice())
+    }
+
+    /// Whether the controller measures the state itself (no delay, no
+    /// noise).
+    pub fn measures_exactly(&self) -> bool {
+        self.sensors.exact()
+    }
+
+    /// The model the simulator steps: `model` (the controller's), or with a
+    /// payload, the simulator's own.
+    pub fn arm_model<'a>(&'a self, model: &'a Model) -> &'a Model {
+        self.arm.model.as_ref().unwrap_or(model)
     }
 
     /// The actuators' saturation: its limits and statistics (how often the
@@ -253,7 +377,7 @@ impl Simulator {
         if out.len() != model.nv || state.v.len() != model.nv {
             return Err(Error::SizeMismatch { what: "hold torque", got: out.len().min(state.v.len()), expected: model.nv });
         }
-        generalized_gravity(model, &mut self.data, state.q.as_slice())?;
+        generalized_gravity(self.arm.model.as_ref().unwrap_or(model), &mut self.data, state.q.as_slice())?;
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.data.g[i] - damping * state.v[i];
         }
@@ -312,7 +436,17 @@ impl Simulator {
                 return refuse(self, NonFiniteStep::Torque { joint });
             }
         }
-        aba(model, &mut self.data, state.q.as_slice(), state.v.as_slice(), self.tau.as_slice())?;
+        let arm_model = self.arm.model.as_ref().unwrap_or(model);
+        if self.arm.joints.has_diagonal() {
+            // Armature, and damping and friction at the end-of-step velocity.
+            let (diag, dissipation) = self.arm.joints.prepare(state.v.as_slice(), self.config.dt);
+            for (t, d) in self.tau.iter_mut().zip(dissipation) {
+                *t -= d;
+            }
+            aba_with_armature(arm_model, &mut self.data, state.q.as_slice(), state.v.as_slice(), self.tau.as_slice(), diag)?;
+        } else {
+            aba(arm_model, &mut self.data, state.q.as_slice(), state.v.as_slice(), self.tau.as_slice())?;
+        }
         if let Some(joint) = self.data.ddq.iter().position(|x| !x.is_finite()) {
             return refuse(self, NonFiniteStep::Acceleration { joint });
         }

@@ -37,6 +37,8 @@ mod locosim_replay;
 mod null_space;
 #[path = "pinocchio_fixtures.rs"]
 mod pinocchio_fixtures;
+#[path = "robustness.rs"]
+mod robustness;
 #[path = "ur5_meshes.rs"]
 mod ur5_meshes;
 #[path = "urdf_errors.rs"]
