@@ -1,6 +1,6 @@
 //! The command-line front end of the `task_space_control` binary: the
 //! arguments (clap, derived), the `run` and `dynamics` commands and shell
-//! completions. Kept in the library so it is tested like the rest; the
+//! completions, and `robustness`. Kept in the library so it is tested like the rest; the
 //! binary parses [`Cli`] and calls [`Cli::execute`].
 //!
 //! Values the library understands are parsed by the library: an exercise
@@ -11,9 +11,11 @@
 
 mod dynamics;
 mod progress;
+mod robustness;
 mod run;
 
 pub use dynamics::{dynamics_report, DynamicsArgs};
+pub use robustness::{robustness, RobustnessArgs};
 pub use run::{run, RunArgs};
 
 use clap::{CommandFactory, Parser, Subcommand};
@@ -40,7 +42,7 @@ fn reason(e: &Error) -> String {
                   run the lab's exercises in-process and write their logs, plots and metrics, or print \
                   the dynamics at one state.",
     after_help = "Examples:\n  task_space_control list\n  task_space_control run all --out out\n  \
-                  task_space_control run 2.3 --set kx=500\n  task_space_control dynamics --q 0,-1,1,0.5,0,0.5",
+                  task_space_control run 2.3 --set kx=500\n  task_space_control robustness 2.1 1.6\n  task_space_control dynamics --q 0,-1,1,0.5,0,0.5",
     arg_required_else_help = true
 )]
 pub struct Cli {
@@ -63,6 +65,17 @@ pub enum Command {
     /// links them all. The summary table goes to stdout; progress to stderr,
     /// drawn as a bar on a terminal and as one line per exercise otherwise.
     Run(RunArgs),
+    /// Run exercises under a real arm's imperfections; a table and a heat map of their RMS errors.
+    ///
+    /// Each exercise runs under the standard list of imperfections the
+    /// controller's model does not know: none; a payload of 0.5, 1 and 2 kg;
+    /// 2 N·m of Coulomb friction on every joint; a measurement delay of 1, 2
+    /// and 5 ms; measurement noise (1e-4 rad, 1e-2 rad/s, seed 0). The runs
+    /// go on all cores and are deterministic. Writes DIR/robustness.md (the
+    /// table, also printed to stdout), DIR/robustness.png (the heat map of
+    /// the RMS position error, diverged runs marked) and DIR/robustness.json
+    /// (every run's metrics, as `run`'s metrics.json).
+    Robustness(RobustnessArgs),
     /// Print the dynamics at one state as one JSON object.
     ///
     /// The object has the frame's `position` and `rotation` (row-major), the
@@ -89,6 +102,7 @@ impl Cli {
                 Ok(())
             }
             Command::Run(args) => run(args).map(|_| ()),
+            Command::Robustness(args) => robustness(args).map(|_| ()),
             Command::Dynamics(args) => {
                 let report = dynamics_report(args)?;
                 let text = serde_json::to_string_pretty(&report)

@@ -52,7 +52,7 @@ pub struct RunArgs {
 /// clap's parser of an exercise: `all`, a preset, or a YAML file that
 /// parses (the library reads it; this only refuses early, naming the
 /// argument).
-fn exercise_arg(name: &str) -> std::result::Result<String, String> {
+pub(super) fn exercise_arg(name: &str) -> std::result::Result<String, String> {
     if name == "all" {
         return Ok(name.to_string());
     }

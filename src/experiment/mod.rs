@@ -15,13 +15,18 @@
 //! * [`metrics`] — tracking-error, torque and divergence metrics computed
 //!   from a log, written as `metrics.json`.
 //! * [`plot`] — PNG figures (one per quantity, stacked subplots, desired
-//!   drawn dashed under the solid actual trace).
+//!   drawn dashed under the solid actual trace); [`heatmap`], a table of
+//!   values as coloured cells.
+//! * [`robustness`] — exercises under a real arm's imperfections, their
+//!   RMS errors as a table and a heat map.
 
 pub mod config;
+pub mod heatmap;
 pub mod log;
 pub mod metrics;
 pub mod plot;
 pub mod report;
+pub mod robustness;
 pub mod runner;
 pub mod session;
 pub mod settings;

@@ -443,6 +443,12 @@ fn a_bad_argument_is_refused_naming_it() {
         (vec!["run", "2.1", "--set", "controller=magic"], vec!["--set <NAME=VALUE>", "unknown controller `magic`"]),
         (vec!["run", "2.1", "--set", "kx"], vec!["--set <NAME=VALUE>", "`kx` is not NAME=VALUE"]),
         (vec!["run", "2.1", "--sett", "kx=1"], vec!["unexpected argument '--sett'", "--set"]),
+        (
+            vec!["run", "2.1", "--set", "delay_steps=1.5"],
+            vec!["--set <NAME=VALUE>", "`delay_steps` takes a whole number of steps ≥ 0, got `1.5`"],
+        ),
+        (vec!["run", "2.1", "--set", "payload=nan"], vec!["--set <NAME=VALUE>", "payload: entry 1 `nan` is not a finite number"]),
+        (vec!["robustness", "9.9"], vec!["'9.9'", "[EXERCISE]", "unknown exercise `9.9`"]),
         (vec!["completions", "tcsh"], vec!["'tcsh'", "<SHELL>", "bash"]),
         (vec!["fly"], vec!["unrecognized subcommand 'fly'"]),
     ] {
@@ -469,6 +475,10 @@ fn a_value_wrong_for_the_model_or_the_exercise_is_one_line_naming_it() {
         (vec!["run", "2.1", "--set", "q0=1,2,3"], "exercise 2.1: `q0` has 3 entries, expected 6"),
         (vec!["run", "2.1", "--set", "kx=-5"], "gain `kx`"),
         (vec!["run", "2.1", "--urdf", "/no/such.urdf"], "/no/such.urdf"),
+        (vec!["run", "2.1", "--set", "payload=-1"], "`payload` = -1 must be finite and ≥ 0 (kg)"),
+        (vec!["run", "2.1", "--set", "joint_friction=-2"], "`joint_friction` = -2 must be finite and ≥ 0 (N·m)"),
+        (vec!["run", "2.1", "--set", "joint_damping=-0.5"], "`joint_damping` = -0.5 must be finite and ≥ 0"),
+        (vec!["run", "2.1", "--set", "armature=1,2"], "`armature` has 2 values, expected 1 or 6"),
     ] {
         let mut cmd = bin();
         cmd.args(&args);
@@ -482,4 +492,41 @@ fn a_value_wrong_for_the_model_or_the_exercise_is_one_line_naming_it() {
         assert!(err.starts_with("error: ") && err.contains(needle), "{args:?}: {err}");
     }
     assert!(!dir.exists(), "nothing ran");
+}
+
+// ---- robustness ----
+
+#[test]
+fn robustness_row_none_is_runs_metrics_and_the_report_is_the_same_every_time() {
+    // task_space_control robustness 1.6 2.1 --out DIR
+    let (a, b, runs) = (tmpdir("robustness_a"), tmpdir("robustness_b"), tmpdir("robustness_run"));
+    let out = ok(&["robustness", "1.6", "2.1"], Some(&a));
+    ok(&["robustness", "1.6", "2.1", "--quiet"], Some(&b));
+    ok(&["run", "1.6", "2.1", "--quiet"], Some(&runs));
+    let table = stdout(&out);
+    assert!(table.starts_with("Made by `task_space_control robustness 1.6 2.1`."), "{table}");
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| imperfection")).collect();
+    let names: Vec<&str> = rows.iter().map(|l| l.split(" | ").next().unwrap().trim_start_matches("| ")).collect();
+    assert_eq!(
+        names,
+        ["none", "payload 0.5 kg", "payload 1 kg", "payload 2 kg", "friction 2 N·m", "delay 1 ms", "delay 2 ms", "delay 5 ms", "noise"]
+    );
+    assert!(rows[7].contains("**diverged**"), "2.1 does not hold 5 ms of delay: {}", rows[7]);
+    for f in ["robustness.md", "robustness.png", "robustness.json"] {
+        let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
+        assert!(x == y, "{f} differs between two runs");
+    }
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("robustness.json")).unwrap()).unwrap();
+    let cells = report["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 18);
+    for ex in ["1.6", "2.1"] {
+        let none = cells.iter().find(|c| c["condition"] == "none" && c["exercise"] == ex).unwrap();
+        assert_eq!(none["metrics"], metrics(&runs, ex), "{ex}: the row `none` is run's metrics.json");
+        let heavy = cells.iter().find(|c| c["condition"] == "payload 2 kg" && c["exercise"] == ex).unwrap();
+        assert_eq!(heavy["metrics"]["imperfections"]["payload"], 2.0);
+        assert_ne!(heavy["metrics"]["position_error"], none["metrics"]["position_error"]);
+    }
+    for d in [a, b, runs] {
+        let _ = std::fs::remove_dir_all(d);
+    }
 }
