@@ -9,8 +9,8 @@ use crate::control::{ControllerConfig, ControllerKind, LimitsConfig, NullSpace, 
 use crate::error::{Error, Result};
 use crate::model::{FrameKind, Model};
 use crate::parse::parse_vector;
-use crate::sim::imperfections::{parse_delay_steps, parse_seed};
-use crate::sim::{PerJoint, SimConfig};
+use crate::sim::imperfections::IMPERFECTION_SETTINGS;
+use crate::sim::SimConfig;
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
 /// The most steps a run may have (duration / dt): 10⁷, 2.8 h at 1 kHz, a
@@ -268,21 +268,7 @@ impl ExperimentConfig {
                     _ => return Err(Error::Config(format!("`null_space` takes lab or dynamically_consistent, got `{value}`"))),
                 }
             }
-            "payload" => self.sim.payload = scalar()?,
-            "payload_com" => {
-                let c = nums()?;
-                if c.len() != 3 {
-                    return Err(Error::Config(format!("`payload_com` takes 3 numbers (x, y, z), got {}", c.len())));
-                }
-                self.sim.payload_com = [c[0], c[1], c[2]];
-            }
-            "joint_damping" => self.sim.joint_damping = PerJoint::parse(name, value)?,
-            "joint_friction" => self.sim.joint_friction = PerJoint::parse(name, value)?,
-            "armature" => self.sim.armature = PerJoint::parse(name, value)?,
-            "noise_q" => self.sim.noise_q = scalar()?,
-            "noise_qd" => self.sim.noise_qd = scalar()?,
-            "seed" => self.sim.seed = parse_seed(value)?,
-            "delay_steps" => self.sim.delay_steps = parse_delay_steps(value)?,
+            n if IMPERFECTION_SETTINGS.contains(&n) => self.sim.set_imperfection(name, value)?,
             "frame" => self.frame = value.to_string(),
             "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
             _ => {

@@ -166,6 +166,9 @@ impl Experiment {
         }
         if self.session.config.sim != old {
             self.sim.set_config(&self.session.model, self.session.config.sim.clone())?;
+            if self.truth.is_none() && !self.sim.measures_exactly() {
+                self.truth = Some(TaskState::new(&self.session.model, self.session.task.frame));
+            }
         }
         Ok(())
     }

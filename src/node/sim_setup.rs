@@ -9,11 +9,32 @@ use crate::control::TorqueLimits;
 use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
 use crate::parse::parse_vector;
+use crate::sim::imperfections::IMPERFECTION_SETTINGS;
 use crate::sim::{JointImpedance, SimConfig};
 
-/// The settings [`SimSetup::set_value`] knows.
-pub const SIM_SETTINGS: &[&str] =
-    &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd", "lock_joints"];
+/// The settings [`SimSetup::set_value`] knows: the simulator's, then a
+/// real arm's imperfections ([`IMPERFECTION_SETTINGS`]).
+pub const SIM_SETTINGS: &[&str] = &[
+    "exercise",
+    "q0",
+    "dt",
+    "ext_force",
+    "ext_force_start",
+    "torque_limits",
+    "frame",
+    "kp",
+    "kd",
+    "lock_joints",
+    "payload",
+    "payload_com",
+    "joint_damping",
+    "joint_friction",
+    "armature",
+    "noise_q",
+    "noise_qd",
+    "seed",
+    "delay_steps",
+];
 
 /// The simulated arm's start and the gains of its joint impedance.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,6 +160,13 @@ impl SimSetup {
             "kp" => self.kp = gains()?,
             "kd" => self.kd = gains()?,
             "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
+            n if IMPERFECTION_SETTINGS.contains(&n) => {
+                // Checked here, so that a bad one is refused on its own.
+                let mut sim = self.sim.clone();
+                sim.set_imperfection(name, value)?;
+                sim.check_imperfections(None)?;
+                self.sim = sim;
+            }
             _ => return Err(Error::Config(format!("unknown setting `{name}` (known: {})", SIM_SETTINGS.join(" ")))),
         }
         Ok(())
@@ -147,6 +175,7 @@ impl SimSetup {
     /// Checks the setup against a model with `nv` joints.
     pub fn validate(&self, nv: usize) -> Result<()> {
         self.sim.validate()?;
+        self.sim.check_imperfections(Some(nv))?;
         if self.q0.len() != nv {
             return Err(Error::Config(format!("`q0` = {:?} must have {nv} entries", self.q0)));
         }
@@ -156,7 +185,7 @@ impl SimSetup {
     /// Makes the setup fit `model`, replacing what does not by a safe value
     /// and returning one error per replacement: a q0 of the wrong length by
     /// the lab's q0 (six joints) or zeros, gains of the wrong length by zero
-    /// gains, an unknown frame by `ee_link` or the model's last frame.
+    /// gains, a per-joint imperfection of the wrong length by 0, an unknown frame by `ee_link` or the model's last frame.
     pub fn fit(&mut self, model: &crate::Model) -> Vec<Error> {
         let mut out = Vec::new();
         let n = model.nv;
@@ -164,6 +193,17 @@ impl SimSetup {
             let q0 = if n == LAB_Q0.len() { LAB_Q0.to_vec() } else { vec![0.0; n] };
             out.push(Error::Config(format!("`q0` = {:?} must have {n} entries; using {q0:?}", self.q0)));
             self.q0 = q0;
+        }
+        let s = &mut self.sim;
+        for (name, unit, list) in [
+            ("joint_damping", "N·m·s/rad", &mut s.joint_damping),
+            ("joint_friction", "N·m", &mut s.joint_friction),
+            ("armature", "kg·m²", &mut s.armature),
+        ] {
+            if let Err(e) = list.check(name, unit, Some(n)) {
+                out.push(Error::Config(format!("{e}; using 0")));
+                *list = crate::sim::PerJoint::default();
+            }
         }
         if let Err(e) = self.impedance(n) {
             out.push(Error::Config(format!("{e}; using zero impedance gains")));
@@ -239,6 +279,32 @@ mod tests {
         s.set_value("torque_limits", "100,100,100,20,20,20").unwrap();
         assert_eq!(s.sim.torque_limits, TorqueLimits::Values(vec![100.0, 100.0, 100.0, 20.0, 20.0, 20.0]));
         assert!(s.set_value("torque_limits", "yes").unwrap_err().to_string().contains("`torque_limits`"));
+    }
+
+    #[test]
+    fn a_real_arms_imperfections_are_settings_of_the_simulator_refused_one_by_one() {
+        let (s, refused) = SimSetup::from_settings([
+            ("exercise", "2.1"),
+            ("payload", "1.5"),
+            ("joint_friction", "2,2,2,0.5,0.5,0.5"),
+            ("delay_steps", "3"),
+            ("noise_qd", "-1"),
+            ("seed", "1.5"),
+        ]);
+        let text: Vec<String> = refused.iter().map(|e| e.to_string()).collect();
+        assert_eq!(text.len(), 2, "{text:?}");
+        assert!(text[0].contains("`noise_qd` = -1 must be finite and ≥ 0") && text[1].contains("`seed`"), "{text:?}");
+        assert_eq!((s.sim.payload, s.sim.delay_steps, s.sim.noise_qd, s.sim.seed), (1.5, 3, 0.0, 0));
+        assert_eq!(s.sim.joint_friction, crate::sim::PerJoint::Each(vec![2.0, 2.0, 2.0, 0.5, 0.5, 0.5]));
+        s.validate(6).unwrap();
+        // A list of the wrong length for the model: none of them, said so.
+        let model = crate::model::load_model(None).unwrap();
+        let (mut s, _) = SimSetup::from_settings([("payload", "1"), ("armature", "1,2")]);
+        assert!(s.validate(6).is_err());
+        let fixes: Vec<String> = s.fit(&model).iter().map(|e| e.to_string()).collect();
+        assert!(fixes.len() == 1 && fixes[0].contains("`armature` has 2 values"), "{fixes:?}");
+        assert_eq!((&s.sim.armature, s.sim.payload), (&crate::sim::PerJoint::All(0.0), 1.0));
+        s.validate(6).unwrap();
     }
 
     #[test]

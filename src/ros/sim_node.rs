@@ -80,6 +80,13 @@
 //! acts on. `/joint_states` names the model's joints, in order: the locked
 //! ones are not joints of the model and are not published. A bad parameter
 //! is refused with an error naming it and its default used.
+//!
+//! A real arm's imperfections, the runner's names (`crate::sim::imperfections`):
+//! `~payload`, `~payload_com`, `~joint_damping`, `~joint_friction`,
+//! `~armature` act on the simulated arm; with `~noise_q`, `~noise_qd`,
+//! `~seed` and `~delay_steps`, `/joint_states` carries the measurement
+//! (the state `delay_steps` steps ago, with noise), as a real arm's driver
+//! would, once per step as the offline runner measures it.
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
@@ -222,6 +229,9 @@ struct Sim {
     clock: StepClock,
     command: JointCommand,
     tau: Vec<f64>,
+    /// The measured state last published (`Simulator::measure`).
+    measured_q: Vec<f64>,
+    measured_v: Vec<f64>,
     step: u64,
     joint_states: DirectPublisher<Exact<JointState>>,
     clock_pub: rosrust::Publisher<Clock>,
@@ -257,7 +267,10 @@ impl Sim {
     /// Publishes the current state (and the clock and arrow).
     fn publish(&mut self) {
         let stamp = self.stamp();
-        let msg = joint_state(&self.names, stamp, self.state.q.as_slice(), self.state.v.as_slice(), self.sim.applied_torque().as_slice());
+        let (q, v) = self.sim.measure(&self.state);
+        self.measured_q.copy_from_slice(q);
+        self.measured_v.copy_from_slice(v);
+        let msg = joint_state(&self.names, stamp, &self.measured_q, &self.measured_v, self.sim.applied_torque().as_slice());
         if let Some(b) = &mut self.bench {
             let at = b.ns(Instant::now());
             b.stats.sent(self.step, at);
@@ -462,8 +475,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
                             s.state.t
                         );
                         let stamp = s.stamp();
-                        let msg =
-                            joint_state(&s.names, stamp, s.state.q.as_slice(), s.state.v.as_slice(), s.sim.applied_torque().as_slice());
+                        let msg = joint_state(&s.names, stamp, &s.measured_q, &s.measured_v, s.sim.applied_torque().as_slice());
                         let _ = s.joint_states.send(Exact(msg));
                         sent = Instant::now();
                     }
@@ -653,6 +665,8 @@ fn run() -> Result<(), String> {
         clock,
         command: JointCommand::zeros(n),
         tau: vec![0.0; n],
+        measured_q: vec![0.0; n],
+        measured_v: vec![0.0; n],
         step: 0,
         joint_states,
         clock_pub,

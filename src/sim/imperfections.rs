@@ -194,6 +194,42 @@ pub fn parse_seed(text: &str) -> Result<u64> {
     t.parse::<u64>().map_err(|_| Error::Config(format!("`seed` takes a whole number ≥ 0, got `{t}`")))
 }
 
+/// The settings of a real arm's imperfections, as `--set`, a preset's
+/// `sim:` keys and `sim_node`'s private parameters name them.
+pub const IMPERFECTION_SETTINGS: &[&str] =
+    &["payload", "payload_com", "joint_damping", "joint_friction", "armature", "noise_q", "noise_qd", "seed", "delay_steps"];
+
+impl super::SimConfig {
+    /// Applies one of [`IMPERFECTION_SETTINGS`] given as text (the values
+    /// are checked by [`super::SimConfig::validate`], a list's length by
+    /// the model); nothing changes on error.
+    pub fn set_imperfection(&mut self, name: &str, value: &str) -> Result<()> {
+        let nums = || crate::parse::parse_vector(name, value).map_err(|e| Error::Config(e.to_string()));
+        let scalar = || -> Result<f64> {
+            match nums()?.as_slice() {
+                [x] => Ok(*x),
+                v => Err(Error::Config(format!("`{name}` takes one number, got {}", v.len()))),
+            }
+        };
+        match name {
+            "payload" => self.payload = scalar()?,
+            "payload_com" => match nums()?.as_slice() {
+                [x, y, z] => self.payload_com = [*x, *y, *z],
+                v => return Err(Error::Config(format!("`payload_com` takes 3 numbers (x, y, z), got {}", v.len()))),
+            },
+            "joint_damping" => self.joint_damping = PerJoint::parse(name, value)?,
+            "joint_friction" => self.joint_friction = PerJoint::parse(name, value)?,
+            "armature" => self.armature = PerJoint::parse(name, value)?,
+            "noise_q" => self.noise_q = scalar()?,
+            "noise_qd" => self.noise_qd = scalar()?,
+            "seed" => self.seed = parse_seed(value)?,
+            "delay_steps" => self.delay_steps = parse_delay_steps(value)?,
+            _ => return Err(Error::Config(format!("unknown imperfection `{name}` (known: {})", IMPERFECTION_SETTINGS.join(" ")))),
+        }
+        Ok(())
+    }
+}
+
 /// The imperfections a run had, resolved per joint (joint 1 first): the
 /// `imperfections` object of `metrics.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -371,7 +371,8 @@ impl Simulator {
     }
 
     /// A safe torque to hold the arm with when no command is coming: gravity
-    /// compensation plus joint damping, τ = g(q) − `damping`·q̇, into `out`.
+    /// compensation plus joint damping, τ = g(q) − `damping`·q̇, into `out`,
+    /// with the simulated arm's own g (its payload included).
     /// The arm then comes to rest where it is instead of falling.
     pub fn hold_torque(&mut self, model: &Model, state: &SimState, damping: f64, out: &mut [f64]) -> Result<()> {
         if out.len() != model.nv || state.v.len() != model.nv {
