@@ -1,7 +1,7 @@
 //! A real arm's imperfections, which the controller's model does not know:
 //! the simulator's own model and its sensors.
 //!
-//! The arm ([`Arm`]):
+//! The arm (the simulator's own model and joints):
 //!
 //! * `payload` m (kg) at `payload_com` c (m, in the controlled frame): a
 //!   point mass added to the body that carries the frame, in a second
