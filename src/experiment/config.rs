@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::model::{FrameKind, Model};
 use crate::parse::parse_vector;
 use crate::sim::imperfections::IMPERFECTION_SETTINGS;
-use crate::sim::SimConfig;
+use crate::sim::{Engine, SimConfig};
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
 /// The most steps a run may have (duration / dt): 10⁷, 2.8 h at 1 kHz, a
@@ -247,6 +247,8 @@ impl ExperimentConfig {
                 self.sim.ext_force = [f[0], f[1], f[2]];
             }
             "ext_force_start" => self.sim.ext_force_start = scalar()?,
+            // A build without the engine refuses it when the simulator is built.
+            "engine" => self.sim.engine = Engine::parse(name, value)?,
             // The controller's limits and the arm's actuators alike.
             "torque_limits" => {
                 self.limits.set_value(name, value)?;
@@ -273,7 +275,7 @@ impl ExperimentConfig {
             "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
             _ => {
                 return Err(Error::Config(format!(
-                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints payload payload_com joint_damping joint_friction armature noise_q noise_qd seed delay_steps)"
+                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start engine torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints payload payload_com joint_damping joint_friction armature noise_q noise_qd seed delay_steps)"
                 )))
             }
         }

@@ -21,7 +21,8 @@ use std::time::Duration;
 
 use crate::experiment::ExperimentConfig;
 use crate::node::param_sync::{param_text, ParamRead, ParamSync};
-use crate::node::reconfigure::{ControllerParams, ExternalForce, ParamSpec, ParamValue, ROOT_GROUP};
+use crate::node::reconfigure::{ArmImperfections, ControllerParams, ExternalForce, ParamSpec, ParamValue, FORCE_PARAMS, ROOT_GROUP};
+use crate::sim::SimConfig;
 use crate::Model;
 use rosrust_msg::dynamic_reconfigure::{
     BoolParameter, Config, ConfigDescription, DoubleParameter, Group, GroupState, IntParameter, ParamDescription, Reconfigure,
@@ -258,42 +259,87 @@ impl ControllerSettings {
     }
 }
 
-/// `sim_node`'s external force as a dynamic_reconfigure server.
-pub struct ForceSettings {
+/// `sim_node`'s live settings as a dynamic_reconfigure server: the
+/// external force and the arm's imperfections.
+pub struct SimSettings {
     server: Server,
     specs: Vec<ParamSpec>,
     force: ExternalForce,
+    arm: ArmImperfections,
 }
 
-impl ForceSettings {
-    /// Serves `initial` (the preset's force, N, world frame); magnitudes up
-    /// to `max_wrench` N.
-    pub fn new(node: &'static str, initial: [f64; 3], max_wrench: f64) -> Result<Self, String> {
+/// What the `~set_parameters` calls asked of `sim_node`.
+#[derive(Debug, Default)]
+pub struct SimChanges {
+    /// The force to apply from now on, if one changed it.
+    pub force: Option<[f64; 3]>,
+    /// The simulator's settings with new imperfections, if one changed
+    /// them (each checked on its own; the simulator's own check follows).
+    pub sim: Option<SimConfig>,
+    /// The refusals, each naming the parameter.
+    pub refused: Vec<String>,
+}
+
+impl SimSettings {
+    /// Serves `initial` (the preset's force, N, world frame; magnitudes up
+    /// to `max_wrench` N) and the imperfections of `sim` (a model of `nv`
+    /// joints).
+    pub fn new(node: &'static str, initial: [f64; 3], max_wrench: f64, sim: &SimConfig, nv: usize) -> Result<Self, String> {
         let force = ExternalForce::from_force(initial);
-        let specs = ExternalForce::specs(&force, max_wrench);
-        let server = Server::new(node, &specs, &force.values())?;
-        Ok(Self { server, specs, force })
+        let arm = ArmImperfections::new(sim, nv);
+        let mut specs = ExternalForce::specs(&force, max_wrench);
+        specs.extend_from_slice(arm.specs());
+        let server = Server::new(node, &specs, &Self::all_values(&force, &arm, sim))?;
+        Ok(Self { server, specs, force, arm })
     }
 
-    /// The waiting `~set_parameters` calls, answered: the force to apply
-    /// from now on if one changed it, and the refusals.
-    pub fn poll(&mut self) -> (Option<[f64; 3]>, Vec<String>) {
-        let mut refused = Vec::new();
-        let mut changed = false;
+    fn all_values(force: &ExternalForce, arm: &ArmImperfections, sim: &SimConfig) -> Vec<(String, ParamValue)> {
+        let mut v = force.values();
+        v.extend(arm.values(sim));
+        v
+    }
+
+    /// The waiting `~set_parameters` calls, on a simulator whose settings
+    /// are `sim`. `apply` is handed the new settings (when the
+    /// imperfections changed) and gives the settings in force after it
+    /// (the simulator keeps its own when it refuses, saying why); the calls
+    /// are answered with what is in force.
+    pub fn poll(&mut self, sim: &SimConfig, mut apply: impl FnMut(SimConfig) -> (SimConfig, Option<String>)) -> SimChanges {
+        let mut out = SimChanges::default();
+        let mut in_force = sim.clone();
         while let Some(request) = self.server.next_request() {
-            let (force, bad) = self.force.with_changes(&self.specs, &request.changes);
-            refused.extend(bad);
-            changed |= force != self.force;
+            for (name, _) in &request.changes {
+                if !self.specs.iter().any(|s| &s.name == name) {
+                    out.refused.push(format!("unknown parameter `{name}` refused"));
+                }
+            }
+            let forces: Vec<(String, ParamValue)> = request.changes.iter().filter(|(n, _)| FORCE_PARAMS.contains(&n.as_str())).cloned().collect();
+            let (force, bad) = self.force.with_changes(&self.specs, &forces);
+            out.refused.extend(bad);
+            if force != self.force {
+                out.force = Some(force.force());
+            }
             self.force = force;
-            let values = self.force.values();
+            let (next, bad) = self.arm.with_changes(&in_force, &request.changes);
+            out.refused.extend(bad);
+            if next != in_force {
+                let (kept, why) = apply(next);
+                out.refused.extend(why);
+                if kept != in_force {
+                    out.sim = Some(kept.clone());
+                }
+                in_force = kept;
+            }
+            let values = Self::all_values(&self.force, &self.arm, &in_force);
             self.server.update(&values);
             request.reply(&values);
         }
-        (changed.then(|| self.force.force()), refused)
+        out
     }
 
-    /// The force in force is now `f` (from `/wrench`): shown as such.
-    pub fn follow(&mut self, f: [f64; 3]) {
+    /// The force in force is now `f` (from `/wrench`), on a simulator
+    /// whose settings are `sim`: shown as such.
+    pub fn follow(&mut self, f: [f64; 3], sim: &SimConfig) {
         let mut force = ExternalForce::from_force(f);
         if !force.on {
             // Off, keeping the magnitude and direction for the next on.
@@ -301,7 +347,8 @@ impl ForceSettings {
         }
         if force != self.force {
             self.force = force;
-            self.server.update(&self.force.values());
+            let values = Self::all_values(&self.force, &self.arm, sim);
+            self.server.update(&values);
         }
     }
 }

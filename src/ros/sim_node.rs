@@ -22,7 +22,10 @@
 //! * serves the external force by dynamic_reconfigure (`dynparam set
 //!   /sim_node ...`): `force_on`, `force_magnitude` (N, up to
 //!   `~max_wrench`), `force_direction_x/y/z` (world); a set acts from that
-//!   step on, as a `/wrench` does (`ros::reconfigure`).
+//!   step on, as a `/wrench` does (`ros::reconfigure`); and the arm's
+//!   imperfections below, by the same names: a change is checked (each
+//!   value on its own, refused by name, the others applied) and applied
+//!   between two steps; the simulator keeps what it had when it refuses.
 //!
 //! Modes (`~mode`):
 //!
@@ -45,6 +48,9 @@
 //! and `/command` comes in through a `tcpros::DirectSubscriber`, both
 //! written and read by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is
 //! how long the lockstep loop polls for the answer before it blocks.
+//! `~lanes` false (read at the start; default true) takes them, and
+//! `/wrench`, through rosrust's own publisher and subscribers instead
+//! (docs/transport.md).
 //!
 //! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
 //! and exits cleanly; without them the simulation runs until shutdown.
@@ -92,8 +98,8 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use super::reconfigure::ForceSettings;
-use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::reconfigure::SimSettings;
+use super::tcpros::{Publisher, Subscriber, Transport};
 use super::*;
 use crate::node::clock::StepClock;
 use crate::node::command::JointCommand;
@@ -125,6 +131,7 @@ const NODE_OPTIONS: &[&str] = &[
     "stats_file",
     "spin_us",
     "tcpros_lane",
+    "lanes",
     "max_wrench",
     "max_joint_position",
     "max_joint_velocity",
@@ -148,6 +155,8 @@ struct Options {
     real_time_factor: f64,
     stats_file: Option<String>,
     spin: Duration,
+    /// `~lanes`: how `/joint_states`, `/command` and `/wrench` travel.
+    transport: Transport,
     max_wrench: f64,
     status_period: f64,
     bounds: StateBounds,
@@ -194,6 +203,7 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refu
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
         stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
         spin: option_spin(params, NODE),
+        transport: option_transport(params, NODE),
     }
 }
 
@@ -217,7 +227,7 @@ impl Bench {
 }
 
 /// `/command`, read in the loop's own thread.
-type Commands = DirectSubscriber<JointState>;
+type Commands = Subscriber<JointState>;
 
 /// Everything the loops share.
 struct Sim {
@@ -233,19 +243,20 @@ struct Sim {
     measured_q: Vec<f64>,
     measured_v: Vec<f64>,
     step: u64,
-    joint_states: DirectPublisher<Exact<JointState>>,
+    joint_states: Publisher<Exact<JointState>>,
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     wrench: WrenchInput,
-    /// The force as a dynamic_reconfigure server (`ros::reconfigure`).
-    force: ForceSettings,
+    /// The force and the imperfections as a dynamic_reconfigure server
+    /// (`ros::reconfigure`).
+    settings: SimSettings,
     bench: Option<Bench>,
     status: rosrust::Publisher<StringMsg>,
     periodic: Every,
     health: SimHealth,
     /// Refuses a step beyond the sanity bounds (the state put back).
     guard: StepGuard,
-    reported: (u64, u64, u64, u64, bool),
+    reported: (u64, u64, u64, u64, bool, usize),
 }
 
 /// What `sim_node`'s `~status` counts.
@@ -295,19 +306,27 @@ impl Sim {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
-                    self.force.follow(f);
+                    self.settings.follow(f, &self.sim.config);
                 }
                 Err(e) => {
                     rosrust::ros_warn!("{}: /wrench refused: {}", NODE, e);
                 }
             }
         }
-        let (force, refused) = self.force.poll();
-        for r in refused {
-            rosrust::ros_err!("{}: {}; the force stays", NODE, r);
+        let (sim, model, t) = (&mut self.sim, &self.model, self.state.t);
+        let current = sim.config.clone();
+        let changes = self.settings.poll(&current, |next| match sim.set_config(model, next) {
+            Ok(()) => {
+                rosrust::ros_info!("{}: imperfections from dynamic_reconfigure at t = {:.3} s: {:?}", NODE, t, sim.config.imperfections(model.nv).ok());
+                (sim.config.clone(), None)
+            }
+            Err(e) => (sim.config.clone(), Some(format!("imperfections refused, the simulator keeps its own: {e}"))),
+        });
+        for r in changes.refused {
+            rosrust::ros_err!("{}: {}; the value in force stays", NODE, r);
             self.health.params_refused.push(r);
         }
-        if let Some(f) = force {
+        if let Some(f) = changes.force {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from dynamic_reconfigure at t = {:.3} s", NODE, f, self.state.t);
@@ -379,9 +398,9 @@ impl Sim {
         }
     }
 
-    fn counts(&self) -> (u64, u64, u64, u64, bool) {
+    fn counts(&self) -> (u64, u64, u64, u64, bool, usize) {
         let sat: u64 = self.sim.actuators().stats().saturated_steps.iter().sum();
-        (self.health.commands.total, self.health.inputs.total, self.health.refused_steps, sat, self.health.holding)
+        (self.health.commands.total, self.health.inputs.total, self.health.refused_steps, sat, self.health.holding, self.health.params_refused.len())
     }
 
     /// Event `health` at most every `~status_period` s when a count changed.
@@ -645,11 +664,11 @@ fn run() -> Result<(), String> {
         opts.steps.map(|n| format!(", {n} steps")).unwrap_or_default()
     );
 
-    let joint_states = DirectPublisher::<Exact<JointState>>::new("/joint_states", 1000)?;
+    let joint_states = Publisher::<Exact<JointState>>::new("/joint_states", 1000, opts.transport)?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let arrow = ArrowDisplay::new(opts.display_rate)?;
-    let mut commands = Commands::new("/command", check_joint_state)?;
-    let wrench = WrenchInput::new(NODE, opts.max_wrench)?;
+    let mut commands = Commands::new("/command", check_joint_state, opts.transport)?;
+    let wrench = WrenchInput::new(NODE, opts.max_wrench, opts.transport)?;
     let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| format!("cannot advertise ~status: {e}"))?;
     status.set_latching(true);
 
@@ -672,13 +691,13 @@ fn run() -> Result<(), String> {
         clock_pub,
         arrow,
         wrench,
-        force: ForceSettings::new(NODE, setup.sim.ext_force, opts.max_wrench)?,
+        settings: SimSettings::new(NODE, setup.sim.ext_force, opts.max_wrench, &setup.sim, n)?,
         bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
         status,
         periodic: Every::hz(1.0 / opts.status_period),
         health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
         guard,
-        reported: (0, 0, 0, 0, false),
+        reported: (0, 0, 0, 0, false, 0),
     };
     s.status("started", &opts);
     let result = match opts.mode {

@@ -313,7 +313,7 @@ pub(crate) struct JointTerms {
 }
 
 impl JointTerms {
-    fn new(n: usize, config: &super::SimConfig) -> Result<Self> {
+    pub(crate) fn new(n: usize, config: &super::SimConfig) -> Result<Self> {
         let damping = config.joint_damping.resolve("joint_damping", "N·m·s/rad", n)?;
         let friction = config.joint_friction.resolve("joint_friction", "N·m", n)?;
         let armature = config.armature.resolve("armature", "kg·m²", n)?;

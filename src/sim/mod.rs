@@ -1,17 +1,25 @@
-//! The simulated arm: forward dynamics by ABA and the lab's semi-implicit
-//! integrator, with an external force on the controlled frame and optional
-//! torque limits.
+//! The simulated arm: forward dynamics by one of two engines and the lab's
+//! semi-implicit integrator, with an external force on the controlled frame
+//! and optional torque limits.
 //!
 //! As in Drake, the simulator does not own the state: [`Simulator::step`]
 //! advances a [`SimState`] the caller holds. One step with dt:
 //!
-//! * τ = τ_cmd (saturated by the arm's actuators, `torque_limits`: the
-//!   same [`TorqueLimiter`] and setting as the controllers' limits)
-//!   + J_linᵀ F_ext (when t > t_force, strictly)
-//! * q̈ = M⁻¹(τ − h(q, q̇)) (ABA)
-//!   (with a real arm's damping, friction, armature and payload:
-//!   [`imperfections`])
-//! * q̇ ← q̇ + q̈ dt;  q ← q + q̇ dt + ½ dt² q̈ (with the updated q̇)
+//! * τ = τ_cmd saturated by the arm's actuators (`torque_limits`: the
+//!   same [`TorqueLimiter`] and setting as the controllers' limits), and
+//!   the external force F_ext at the controlled frame's origin (when
+//!   t > t_force, strictly)
+//! * q̈ from the engine ([`Engine`], `engine`):
+//!   * `lab` (the default, `lab.rs`): q̈ = M⁻¹(τ + J_linᵀ F_ext − h(q, q̇))
+//!     by ABA on the controller's model;
+//!   * `mujoco` (cargo feature `mujoco`, `mujoco.rs`): MuJoCo's forward
+//!     dynamics on the same URDF, τ as `qfrc_applied`, F_ext through
+//!     `xfrc_applied`
+//!
+//!   with a real arm's damping, friction, armature and payload
+//!   ([`imperfections`]) in either engine: the same terms, computed once
+//! * q̇ ← q̇ + q̈ dt;  q ← q + q̇ dt + ½ dt² q̈ (with the updated q̇), for
+//!   either engine (MuJoCo's own Euler step would leave out the ½ dt² q̈)
 //! * t ← t + dt
 //!
 //! The simulator never dies on input: a step that would give a non-finite
@@ -25,18 +33,21 @@
 //! [`Simulator::measure`]: the state itself, or with `delay_steps` and
 //! `noise_q`, `noise_qd` set, a delayed and noisy one ([`imperfections`]).
 
+mod engine;
 mod impedance;
 pub mod imperfections;
+mod lab;
+#[cfg(feature = "mujoco")]
+mod mujoco;
 
+pub use engine::{Engine, RobotSource, MUJOCO_NOT_BUILT};
 pub use impedance::JointImpedance;
 pub use imperfections::{Imperfections, PerJoint, Sensors};
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::algorithms::{
-    aba, aba_with_armature, compute_frame_jacobian, forward_kinematics, frame_placement, generalized_gravity, ReferenceFrame,
-};
+use crate::algorithms::{forward_kinematics, frame_placement, generalized_gravity};
 use crate::control::{LimitsConfig, TorqueLimiter, TorqueLimits};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, Model};
@@ -76,6 +87,10 @@ pub struct SimConfig {
     /// The controller measures the state this many steps late.
     #[serde(deserialize_with = "imperfections::whole_steps")]
     pub delay_steps: u64,
+    /// The engine that computes q̈: `lab` (the default; not written out) or
+    /// `mujoco` (a build with the cargo feature `mujoco`).
+    #[serde(skip_serializing_if = "Engine::is_lab")]
+    pub engine: Engine,
 }
 
 impl Default for SimConfig {
@@ -94,6 +109,7 @@ impl Default for SimConfig {
             noise_qd: 0.0,
             seed: 0,
             delay_steps: 0,
+            engine: Engine::Lab,
         }
     }
 }
@@ -111,6 +127,7 @@ impl SimConfig {
             return Err(Error::Config("`ext_force_start` must be a number".into()));
         }
         self.check_imperfections(None)?;
+        self.engine.check_built()?;
         // A list's length is checked against the model when the simulator is built.
         self.torque_limits.validate()
     }
@@ -249,6 +266,26 @@ impl SimState {
     }
 }
 
+/// The engine's own workspace, if it has one.
+#[derive(Debug, Clone)]
+enum Backend {
+    /// The lab engine works in the simulator's [`Data`].
+    Lab,
+    /// MuJoCo's model and data of the robot.
+    #[cfg(feature = "mujoco")]
+    Mujoco(Box<mujoco::MujocoEngine>),
+}
+
+impl Backend {
+    fn engine(&self) -> Engine {
+        match self {
+            Backend::Lab => Engine::Lab,
+            #[cfg(feature = "mujoco")]
+            Backend::Mujoco(_) => Engine::Mujoco,
+        }
+    }
+}
+
 /// The simulator's workspace (no state of the arm).
 #[derive(Debug, Clone)]
 pub struct Simulator {
@@ -266,11 +303,46 @@ pub struct Simulator {
     refused: u64,
     arm: imperfections::Arm,
     sensors: Sensors,
+    backend: Backend,
 }
 
 impl Simulator {
-    /// A simulator for `model`, applying external forces at `frame`.
+    /// A simulator for `model` on the lab engine, applying external forces
+    /// at `frame`. An engine that loads the robot itself (`mujoco`) needs
+    /// its URDF: [`Simulator::with_robot`].
     pub fn new(model: &Model, frame: FrameId, config: SimConfig) -> Result<Self> {
+        if config.engine != Engine::Lab {
+            config.validate()?;
+            return Err(Error::Config(format!("the `{}` engine loads the robot's URDF: build the simulator with it", config.engine)));
+        }
+        Self::build(model, frame, config, Backend::Lab)
+    }
+
+    /// A simulator for `model`, built from the URDF `source`, on the engine
+    /// `config.engine`, applying external forces at `frame`. The lab engine
+    /// needs only `model`; MuJoCo loads `source` and refuses, naming the
+    /// robot, a URDF it cannot load or loads into another robot than
+    /// `model`.
+    pub fn with_robot(model: &Model, frame: FrameId, config: SimConfig, source: RobotSource<'_>) -> Result<Self> {
+        config.validate()?;
+        let backend = match config.engine {
+            Engine::Lab => Backend::Lab,
+            #[cfg(feature = "mujoco")]
+            Engine::Mujoco => {
+                let mut engine = mujoco::MujocoEngine::new(model, source, frame, config.dt)?;
+                engine.set_payload(config.payload, config.payload_com);
+                Backend::Mujoco(Box::new(engine))
+            }
+            #[cfg(not(feature = "mujoco"))]
+            Engine::Mujoco => {
+                let _ = source;
+                return Err(Error::Config(MUJOCO_NOT_BUILT.into()));
+            }
+        };
+        Self::build(model, frame, config, backend)
+    }
+
+    fn build(model: &Model, frame: FrameId, config: SimConfig, backend: Backend) -> Result<Self> {
         config.validate()?;
         if frame >= model.frames.len() {
             return Err(Error::UnknownFrame { name: format!("#{frame}") });
@@ -292,17 +364,32 @@ impl Simulator {
             motor: DVector::zeros(n),
             actuators,
             refused: 0,
+            backend,
         })
     }
 
+    /// The engine that computes q̈.
+    pub fn engine(&self) -> Engine {
+        self.backend.engine()
+    }
+
     /// Replaces the settings (checked first; on error nothing changes). The
-    /// actuators' saturation statistics carry on.
-    /// The arm's imperfections are rebuilt when they changed; the sensors
-    /// start again (delay line and noise generator) when their settings did.
+    /// actuators' saturation statistics carry on. The engine cannot change:
+    /// that is a new simulator. The arm's imperfections are rebuilt when
+    /// they changed; the sensors start again (delay line and noise
+    /// generator) when their settings did.
     pub fn set_config(&mut self, model: &Model, config: SimConfig) -> Result<()> {
         config.validate()?;
+        if config.engine != self.engine() {
+            return Err(self.engine_change(config.engine));
+        }
         let arm = imperfections::Arm::new(model, self.frame, &config)?;
         self.actuators.reconfigure(model, &config.actuator_limits(), config.dt)?;
+        #[cfg(feature = "mujoco")]
+        if let Backend::Mujoco(m) = &mut self.backend {
+            m.set_timestep(config.dt);
+            m.set_payload(config.payload, config.payload_com);
+        }
         let c = &self.config;
         if (c.noise_q, c.noise_qd, c.seed, c.delay_steps) != (config.noise_q, config.noise_qd, config.seed, config.delay_steps) {
             self.sensors = Sensors::new(model.nv, &config);
@@ -330,6 +417,10 @@ impl Simulator {
     /// payload, the simulator's own.
     pub fn arm_model<'a>(&'a self, model: &'a Model) -> &'a Model {
         self.arm.model.as_ref().unwrap_or(model)
+    }
+
+    fn engine_change(&self, to: Engine) -> Error {
+        Error::Config(format!("`engine` cannot change on a running simulator ({} to {to}): that takes a new simulator", self.engine()))
     }
 
     /// The actuators' saturation: its limits and statistics (how often the
@@ -426,27 +517,33 @@ impl Simulator {
             // `config` was changed in place: follow it (allocates, once).
             self.actuators.reconfigure(model, &self.config.actuator_limits(), self.config.dt)?;
         }
+        if self.config.engine != self.engine() {
+            // `config` was changed in place to another engine.
+            return Err(self.engine_change(self.config.engine));
+        }
         self.motor.copy_from_slice(tau_cmd);
         self.actuators.apply(self.motor.as_mut_slice())?;
-        self.tau.copy_from(&self.motor);
         let f = self.external_force(state.t);
-        if f != Vector3::zeros() {
-            compute_frame_jacobian(model, &mut self.data, state.q.as_slice(), self.frame, ReferenceFrame::LocalWorldAligned, &mut self.J)?;
-            self.tau.gemv_tr(1.0, &self.J.fixed_rows::<3>(0), &f, 1.0);
-            if let Some(joint) = self.tau.iter().position(|x| !x.is_finite()) {
-                return refuse(self, NonFiniteStep::Torque { joint });
+        // q̈ into self.data.ddq, by the engine.
+        match &mut self.backend {
+            Backend::Lab => {
+                self.tau.copy_from(&self.motor);
+                let arm_model = self.arm.model.as_ref().unwrap_or(model);
+                let lab = lab::Step { model, arm_model, frame: self.frame, dt: self.config.dt };
+                if let Some(why) = lab.acceleration(&mut self.data, &mut self.J, &mut self.tau, &mut self.arm.joints, state, &f)? {
+                    return refuse(self, why);
+                }
             }
-        }
-        let arm_model = self.arm.model.as_ref().unwrap_or(model);
-        if self.arm.joints.has_diagonal() {
-            // Armature, and damping and friction at the end-of-step velocity.
-            let (diag, dissipation) = self.arm.joints.prepare(state.v.as_slice(), self.config.dt);
-            for (t, d) in self.tau.iter_mut().zip(dissipation) {
-                *t -= d;
-            }
-            aba_with_armature(arm_model, &mut self.data, state.q.as_slice(), state.v.as_slice(), self.tau.as_slice(), diag)?;
-        } else {
-            aba(arm_model, &mut self.data, state.q.as_slice(), state.v.as_slice(), self.tau.as_slice())?;
+            #[cfg(feature = "mujoco")]
+            Backend::Mujoco(m) => m.acceleration(
+                state.q.as_slice(),
+                state.v.as_slice(),
+                self.motor.as_slice(),
+                &f,
+                &mut self.arm.joints,
+                self.config.dt,
+                self.data.ddq.as_mut_slice(),
+            ),
         }
         if let Some(joint) = self.data.ddq.iter().position(|x| !x.is_finite()) {
             return refuse(self, NonFiniteStep::Acceleration { joint });

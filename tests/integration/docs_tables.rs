@@ -12,7 +12,8 @@ use std::path::{Path, PathBuf};
 
 use task_space_control::experiment::settings::SETTINGS;
 use task_space_control::experiment::{ExperimentConfig, PRESETS};
-use task_space_control::node::reconfigure::{ControllerParams, ExternalForce, ParamSpec, ParamType, ParamValue};
+use task_space_control::node::reconfigure::{ArmImperfections, ControllerParams, ExternalForce, ParamSpec, ParamType, ParamValue};
+use task_space_control::sim::SimConfig;
 
 const BEGIN: &str = "<!-- generated: ";
 const END: &str = "<!-- end generated -->";
@@ -34,7 +35,11 @@ fn render(name: &str) -> String {
             let preset = ExperimentConfig::preset("1.4").expect("preset 1.4");
             params(ControllerParams::new(&[ANY_JOINT.to_string()], &preset).specs())
         }
-        "sim_params" => params(&ExternalForce::specs(&ExternalForce::from_force([0.0; 3]), DEFAULT_MAX_WRENCH)),
+        "sim_params" => {
+            let mut specs = ExternalForce::specs(&ExternalForce::from_force([0.0; 3]), DEFAULT_MAX_WRENCH);
+            specs.extend_from_slice(ArmImperfections::new(&SimConfig::default(), 6).specs());
+            params(&specs)
+        }
         _ => unreachable!("no table `{name}`"),
     }
 }

@@ -33,6 +33,9 @@ mod layers;
 mod limits;
 #[path = "locosim_replay.rs"]
 mod locosim_replay;
+#[cfg(feature = "mujoco")]
+#[path = "mujoco_engine.rs"]
+mod mujoco_engine;
 #[path = "null_space.rs"]
 mod null_space;
 #[path = "pinocchio_fixtures.rs"]
