@@ -9,6 +9,7 @@ use crate::control::{ControllerConfig, ControllerKind, LimitsConfig, NullSpace, 
 use crate::error::{Error, Result};
 use crate::model::{FrameKind, Model};
 use crate::parse::parse_vector;
+use crate::sim::imperfections::IMPERFECTION_SETTINGS;
 use crate::sim::{Engine, SimConfig};
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
@@ -141,6 +142,7 @@ impl ExperimentConfig {
         self.position.validate()?;
         self.orientation.validate()?;
         self.sim.validate()?;
+        self.sim.check_imperfections(Some(nv))?;
         self.limits.validate(nv)?;
         self.sim.actuator_limits().validate(nv)?;
         if self.q0.len() != nv || self.q0.iter().any(|x| !x.is_finite()) {
@@ -268,11 +270,12 @@ impl ExperimentConfig {
                     _ => return Err(Error::Config(format!("`null_space` takes lab or dynamically_consistent, got `{value}`"))),
                 }
             }
+            n if IMPERFECTION_SETTINGS.contains(&n) => self.sim.set_imperfection(name, value)?,
             "frame" => self.frame = value.to_string(),
             "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
             _ => {
                 return Err(Error::Config(format!(
-                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start engine torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints)"
+                    "unknown setting `{name}` (known: q0 kx dx ko do kq dq kp kd rho duration dt ext_force ext_force_start engine torque_limits torque_rate_limit controller pseudo_inverse null_space frame lock_joints payload payload_com joint_damping joint_friction armature noise_q noise_qd seed delay_steps)"
                 )))
             }
         }

@@ -22,7 +22,10 @@
 //! * serves the external force by dynamic_reconfigure (`dynparam set
 //!   /sim_node ...`): `force_on`, `force_magnitude` (N, up to
 //!   `~max_wrench`), `force_direction_x/y/z` (world); a set acts from that
-//!   step on, as a `/wrench` does (`ros::reconfigure`).
+//!   step on, as a `/wrench` does (`ros::reconfigure`); and the arm's
+//!   imperfections below, by the same names: a change is checked (each
+//!   value on its own, refused by name, the others applied) and applied
+//!   between two steps; the simulator keeps what it had when it refuses.
 //!
 //! Modes (`~mode`):
 //!
@@ -83,12 +86,19 @@
 //! acts on. `/joint_states` names the model's joints, in order: the locked
 //! ones are not joints of the model and are not published. A bad parameter
 //! is refused with an error naming it and its default used.
+//!
+//! A real arm's imperfections, the runner's names (`crate::sim::imperfections`):
+//! `~payload`, `~payload_com`, `~joint_damping`, `~joint_friction`,
+//! `~armature` act on the simulated arm; with `~noise_q`, `~noise_qd`,
+//! `~seed` and `~delay_steps`, `/joint_states` carries the measurement
+//! (the state `delay_steps` steps ago, with noise), as a real arm's driver
+//! would, once per step as the offline runner measures it.
 
 use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use super::reconfigure::ForceSettings;
+use super::reconfigure::SimSettings;
 use super::tcpros::{Publisher, Subscriber, Transport};
 use super::*;
 use crate::node::clock::StepClock;
@@ -229,20 +239,24 @@ struct Sim {
     clock: StepClock,
     command: JointCommand,
     tau: Vec<f64>,
+    /// The measured state last published (`Simulator::measure`).
+    measured_q: Vec<f64>,
+    measured_v: Vec<f64>,
     step: u64,
     joint_states: Publisher<Exact<JointState>>,
     clock_pub: rosrust::Publisher<Clock>,
     arrow: ArrowDisplay,
     wrench: WrenchInput,
-    /// The force as a dynamic_reconfigure server (`ros::reconfigure`).
-    force: ForceSettings,
+    /// The force and the imperfections as a dynamic_reconfigure server
+    /// (`ros::reconfigure`).
+    settings: SimSettings,
     bench: Option<Bench>,
     status: rosrust::Publisher<StringMsg>,
     periodic: Every,
     health: SimHealth,
     /// Refuses a step beyond the sanity bounds (the state put back).
     guard: StepGuard,
-    reported: (u64, u64, u64, u64, bool),
+    reported: (u64, u64, u64, u64, bool, usize),
 }
 
 /// What `sim_node`'s `~status` counts.
@@ -264,7 +278,10 @@ impl Sim {
     /// Publishes the current state (and the clock and arrow).
     fn publish(&mut self) {
         let stamp = self.stamp();
-        let msg = joint_state(&self.names, stamp, self.state.q.as_slice(), self.state.v.as_slice(), self.sim.applied_torque().as_slice());
+        let (q, v) = self.sim.measure(&self.state);
+        self.measured_q.copy_from_slice(q);
+        self.measured_v.copy_from_slice(v);
+        let msg = joint_state(&self.names, stamp, &self.measured_q, &self.measured_v, self.sim.applied_torque().as_slice());
         if let Some(b) = &mut self.bench {
             let at = b.ns(Instant::now());
             b.stats.sent(self.step, at);
@@ -289,19 +306,27 @@ impl Sim {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from /wrench at t = {:.3} s", NODE, f, self.state.t);
-                    self.force.follow(f);
+                    self.settings.follow(f, &self.sim.config);
                 }
                 Err(e) => {
                     rosrust::ros_warn!("{}: /wrench refused: {}", NODE, e);
                 }
             }
         }
-        let (force, refused) = self.force.poll();
-        for r in refused {
-            rosrust::ros_err!("{}: {}; the force stays", NODE, r);
+        let (sim, model, t) = (&mut self.sim, &self.model, self.state.t);
+        let current = sim.config.clone();
+        let changes = self.settings.poll(&current, |next| match sim.set_config(model, next) {
+            Ok(()) => {
+                rosrust::ros_info!("{}: imperfections from dynamic_reconfigure at t = {:.3} s: {:?}", NODE, t, sim.config.imperfections(model.nv).ok());
+                (sim.config.clone(), None)
+            }
+            Err(e) => (sim.config.clone(), Some(format!("imperfections refused, the simulator keeps its own: {e}"))),
+        });
+        for r in changes.refused {
+            rosrust::ros_err!("{}: {}; the value in force stays", NODE, r);
             self.health.params_refused.push(r);
         }
-        if let Some(f) = force {
+        if let Some(f) = changes.force {
             match self.sim.set_constant_force(f) {
                 Ok(()) => {
                     rosrust::ros_info!("{}: external force {:?} N from dynamic_reconfigure at t = {:.3} s", NODE, f, self.state.t);
@@ -373,9 +398,9 @@ impl Sim {
         }
     }
 
-    fn counts(&self) -> (u64, u64, u64, u64, bool) {
+    fn counts(&self) -> (u64, u64, u64, u64, bool, usize) {
         let sat: u64 = self.sim.actuators().stats().saturated_steps.iter().sum();
-        (self.health.commands.total, self.health.inputs.total, self.health.refused_steps, sat, self.health.holding)
+        (self.health.commands.total, self.health.inputs.total, self.health.refused_steps, sat, self.health.holding, self.health.params_refused.len())
     }
 
     /// Event `health` at most every `~status_period` s when a count changed.
@@ -469,8 +494,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
                             s.state.t
                         );
                         let stamp = s.stamp();
-                        let msg =
-                            joint_state(&s.names, stamp, s.state.q.as_slice(), s.state.v.as_slice(), s.sim.applied_torque().as_slice());
+                        let msg = joint_state(&s.names, stamp, &s.measured_q, &s.measured_v, s.sim.applied_torque().as_slice());
                         let _ = s.joint_states.send(Exact(msg));
                         sent = Instant::now();
                     }
@@ -660,18 +684,20 @@ fn run() -> Result<(), String> {
         clock,
         command: JointCommand::zeros(n),
         tau: vec![0.0; n],
+        measured_q: vec![0.0; n],
+        measured_v: vec![0.0; n],
         step: 0,
         joint_states,
         clock_pub,
         arrow,
         wrench,
-        force: ForceSettings::new(NODE, setup.sim.ext_force, opts.max_wrench)?,
+        settings: SimSettings::new(NODE, setup.sim.ext_force, opts.max_wrench, &setup.sim, n)?,
         bench: opts.stats_file.clone().map(|path| Bench::new(path, setup.sim.dt, opts.steps)),
         status,
         periodic: Every::hz(1.0 / opts.status_period),
         health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
         guard,
-        reported: (0, 0, 0, 0, false),
+        reported: (0, 0, 0, 0, false, 0),
     };
     s.status("started", &opts);
     let result = match opts.mode {

@@ -48,9 +48,10 @@
 
 use mujoco_rs::mujoco_c::{mjVERSION_HEADER, mj_version, mjtDisableBit, mjtIntegrator};
 use mujoco_rs::prelude::{MjData, MjModel, MjtJoint, MjtObjBase, MjtStage};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use super::engine::RobotSource;
+use super::imperfections::JointTerms;
 use crate::algorithms::{forward_kinematics, frame_placement};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, FrameKind, JointKind, Model};
@@ -84,6 +85,54 @@ pub(super) struct MujocoEngine {
     dof_adr: Vec<usize>,
     /// The body whose origin is the controlled frame.
     body: usize,
+    /// That body's own inertia as loaded (mass, centre of mass, principal
+    /// axes, principal moments), which a payload adds to.
+    own: BodyInertia,
+    /// Whether `dof_armature` holds a step's diagonal (else zeros).
+    armature_set: bool,
+}
+
+/// A body's inertia as MuJoCo keeps it: `body_mass`, `body_ipos`,
+/// `body_iquat` (w, x, y, z), `body_inertia` (principal moments about the
+/// centre of mass).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BodyInertia {
+    mass: f64,
+    com: [f64; 3],
+    quat: [f64; 4],
+    moments: [f64; 3],
+}
+
+impl BodyInertia {
+    /// The inertia with a point mass `m` at `p` (the body's frame) added:
+    /// the mass summed, the centre of mass weighted, the inertia about the
+    /// new centre by the parallel-axis theorem, then its principal axes.
+    fn with_point_mass(&self, m: f64, p: [f64; 3]) -> Self {
+        if m == 0.0 {
+            return *self;
+        }
+        let (c, p) = (Vector3::from(self.com), Vector3::from(p));
+        let total = self.mass + m;
+        let c_new = (c * self.mass + p * m) / total;
+        let [w, x, y, z] = self.quat;
+        let r = UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)).to_rotation_matrix().into_inner();
+        let shift = |mass: f64, d: Vector3<f64>| (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * mass;
+        let inertia = r * Matrix3::from_diagonal(&Vector3::from(self.moments)) * r.transpose()
+            + shift(self.mass, c - c_new)
+            + shift(m, p - c_new);
+        let eig = inertia.symmetric_eigen();
+        let mut axes = eig.eigenvectors;
+        if axes.determinant() < 0.0 {
+            axes.column_mut(2).neg_mut();
+        }
+        let q = UnitQuaternion::from_matrix(&axes);
+        Self {
+            mass: total,
+            com: c_new.into(),
+            quat: [q.w, q.i, q.j, q.k],
+            moments: [eig.eigenvalues[0].max(0.0), eig.eigenvalues[1].max(0.0), eig.eigenvalues[2].max(0.0)],
+        }
+    }
 }
 
 /// The URDF text MuJoCo loads: `robot` with `lock_joints` fixed, without
@@ -183,7 +232,13 @@ impl MujocoEngine {
             return Err(refuse(format!("MuJoCo's moving bodies weigh {mass} kg, the controller's model's {ours} kg")));
         }
 
-        let mut engine = Self { data: MjData::new(Box::new(m)), qpos_adr, dof_adr, body };
+        let own = BodyInertia {
+            mass: m.body_mass()[body],
+            com: m.body_ipos()[body],
+            quat: m.body_iquat()[body],
+            moments: m.body_inertia()[body],
+        };
+        let mut engine = Self { data: MjData::new(Box::new(m)), qpos_adr, dof_adr, body, own, armature_set: false };
         // The controlled frame where the controller's model has it, at q = 0.
         let q0 = vec![0.0; model.nq];
         let mut data = Data::new(model);
@@ -208,11 +263,37 @@ impl MujocoEngine {
         self.data.model_opt_mut().timestep = dt;
     }
 
+    /// A payload of `mass` kg at `com` (the controlled frame) on the
+    /// controlled frame's body, added to the body's own inertia (0: the
+    /// body as loaded). The values are checked by the settings.
+    pub(super) fn set_payload(&mut self, mass: f64, com: [f64; 3]) {
+        let b = self.own.with_point_mass(mass, com);
+        // SAFETY: values of the model's arrays change, not their sizes.
+        let m = unsafe { self.data.model_mut() };
+        m.body_mass_mut()[self.body] = b.mass;
+        m.body_ipos_mut()[self.body] = b.com;
+        m.body_iquat_mut()[self.body] = b.quat;
+        m.body_inertia_mut()[self.body] = b.moments;
+    }
+
     /// q̈ into `ddq` (the controller's joint order) at (q, q̇) under the motor
     /// torques `tau` and the force `f` (world axes) at the controlled
-    /// frame's origin. Allocation-free; the inputs are finite (the
-    /// simulator checks them), the output may not be.
-    pub(super) fn acceleration(&mut self, q: &[f64], v: &[f64], tau: &[f64], f: &Vector3<f64>, ddq: &mut [f64]) {
+    /// frame's origin, with the joints' armature, damping and friction
+    /// `joints` as the lab engine takes them (step `dt`): their diagonal as
+    /// MuJoCo's `dof_armature`, their torque off `qfrc_applied`.
+    /// Allocation-free; the inputs are finite (the simulator checks them),
+    /// the output may not be.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn acceleration(
+        &mut self,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        f: &Vector3<f64>,
+        joints: &mut JointTerms,
+        dt: f64,
+        ddq: &mut [f64],
+    ) {
         let d = &mut self.data;
         let qpos = d.qpos_mut();
         for (&a, &x) in self.qpos_adr.iter().zip(q) {
@@ -222,9 +303,28 @@ impl MujocoEngine {
         for (&a, &x) in self.dof_adr.iter().zip(v) {
             qvel[a] = x;
         }
-        let applied = d.qfrc_applied_mut();
-        for (&a, &x) in self.dof_adr.iter().zip(tau) {
-            applied[a] = x;
+        if joints.has_diagonal() {
+            let (diag, dissipation) = joints.prepare(v, dt);
+            // SAFETY: values of the model's array change, not its size.
+            let armature = unsafe { d.model_mut() }.dof_armature_mut();
+            for (&a, &x) in self.dof_adr.iter().zip(diag) {
+                armature[a] = x;
+            }
+            let applied = d.qfrc_applied_mut();
+            for ((&a, &x), &c) in self.dof_adr.iter().zip(tau).zip(dissipation) {
+                applied[a] = x - c;
+            }
+            self.armature_set = true;
+        } else {
+            if self.armature_set {
+                // SAFETY: as above.
+                unsafe { d.model_mut() }.dof_armature_mut().fill(0.0);
+                self.armature_set = false;
+            }
+            let applied = d.qfrc_applied_mut();
+            for (&a, &x) in self.dof_adr.iter().zip(tau) {
+                applied[a] = x;
+            }
         }
         d.fwd_position();
         let p = Vector3::from(d.xpos()[self.body]);
@@ -253,6 +353,11 @@ mod tests {
 
     const UR5: &str = include_str!("../../urdf/ur5.urdf");
     const Q0: [f64; 6] = [0.0, -1.0, 1.0, 0.5, 0.0, 0.5];
+
+    /// No damping, friction or armature.
+    fn none() -> JointTerms {
+        JointTerms::new(6, &crate::sim::SimConfig::default()).unwrap()
+    }
 
     fn ur5(frame: &str) -> (Model, MujocoEngine) {
         let model = Model::from_urdf_str(UR5).unwrap();
@@ -283,16 +388,16 @@ mod tests {
         t.gemv_tr(1.0, &J.fixed_rows::<3>(0), &f, 1.0);
         aba(&model, &mut data, &Q0, &v, t.as_slice()).unwrap();
         let mut ddq = [0.0; 6];
-        engine.acceleration(&Q0, &v, &tau, &f, &mut ddq);
+        engine.acceleration(&Q0, &v, &tau, &f, &mut none(), 1e-3, &mut ddq);
         let diff = (nalgebra::DVector::from_column_slice(&ddq) - &data.ddq).amax();
         assert!(diff < 1e-10, "q̈ differs by {diff}: {ddq:?} vs {}", data.ddq);
         // The force counts: without it q̈ moves by more than 1 rad/s².
         let mut free = [0.0; 6];
-        engine.acceleration(&Q0, &v, &tau, &Vector3::zeros(), &mut free);
+        engine.acceleration(&Q0, &v, &tau, &Vector3::zeros(), &mut none(), 1e-3, &mut free);
         assert!(free.iter().zip(&ddq).any(|(a, b)| (a - b).abs() > 1.0), "{free:?} vs {ddq:?}");
         // A frame named by its joint is the joint's child link.
         let (_, mut by_joint) = ur5("wrist_3_joint");
-        by_joint.acceleration(&Q0, &v, &tau, &Vector3::zeros(), &mut ddq);
+        by_joint.acceleration(&Q0, &v, &tau, &Vector3::zeros(), &mut none(), 1e-3, &mut ddq);
         let wrist = frame_placement(&model, &mut data, model.frame_id("wrist_3_link").unwrap()).translation;
         forward_kinematics(&model, &mut data, &Q0).unwrap();
         let wrist_q0 = frame_placement(&model, &mut data, model.frame_id("wrist_3_link").unwrap()).translation;
@@ -308,7 +413,7 @@ mod tests {
         let (_, mut engine) = ur5("ee_link");
         let dt = 1e-3;
         let mut ddq = [0.0; 6];
-        engine.acceleration(&Q0, &[0.0; 6], &[0.0; 6], &Vector3::zeros(), &mut ddq);
+        engine.acceleration(&Q0, &[0.0; 6], &[0.0; 6], &Vector3::zeros(), &mut none(), 1e-3, &mut ddq);
         let d = &mut engine.data;
         d.qfrc_applied_mut().fill(0.0);
         d.xfrc_applied_mut()[engine.body] = [0.0; 6];

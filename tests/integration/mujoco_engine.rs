@@ -2,7 +2,10 @@
 //! and no imperfection, a MuJoCo run of an exercise equals the lab engine's
 //! run of it to 1e-9 rad at every step, on the UR5 and on the Panda, with
 //! and without the external force; a step MuJoCo cannot make finite is
-//! refused, and the run reported diverged, never a crash.
+//! refused, and the run reported diverged, never a crash. With a real
+//! arm's payload, joint damping, friction and armature, MuJoCo (its own
+//! body mass and `dof_armature`, the same damping and friction torques)
+//! equals the lab engine to the same 1e-9 rad.
 //!
 //! Run with `cargo test --profile ci --features mujoco --test integration
 //! mujoco_engine::` after `scripts/install_mujoco.sh` and `source
@@ -14,7 +17,7 @@ mod robot_data;
 
 use robot_data::export_robot_data;
 use task_space_control::experiment::{run_preset, Experiment, ExperimentConfig};
-use task_space_control::sim::{Engine, SimState, StepOutcome};
+use task_space_control::sim::{Engine, PerJoint, SimState, StepOutcome};
 
 /// The agreement asked for, per joint and step (rad).
 const TOLERANCE: f64 = 1e-9;
@@ -67,6 +70,64 @@ fn on_the_ur5_a_mujoco_run_equals_the_lab_run_at_every_step() {
     ] {
         let (_, moved) = lockstep(preset, sets);
         assert!(moved > 0.05, "{preset}: the arm moved only {moved} rad");
+    }
+}
+
+#[test]
+fn with_a_real_arms_imperfections_a_mujoco_run_equals_the_lab_run_at_every_step() {
+    // Each imperfection alone, then all together; the payload off the
+    // frame's origin (so that its centre of mass and the parallel-axis
+    // shift count), per-joint values.
+    let all = ["payload=1.5", "payload_com=0.02,-0.03,0.05", "joint_damping=2,2,2,0.5,0.5,0.5", "joint_friction=1", "armature=0.1"];
+    for (preset, sets) in [
+        ("1.6", &["payload=2"][..]),
+        ("2.1", &["payload=1", "payload_com=0.05,0.02,-0.1"]),
+        ("2.1", &["joint_damping=3"]),
+        ("2.2", &["joint_friction=2,2,2,0.5,0.5,0.5"]),
+        ("3.1", &["armature=0.2,0.2,0.2,0.05,0.05,0.05"]),
+        ("2.2", &all),
+        ("3.5", &all),
+    ] {
+        let (_, moved) = lockstep(preset, sets);
+        assert!(moved > 0.05, "{preset} {sets:?}: the arm moved only {moved} rad");
+    }
+    // And the imperfections do change the run (on MuJoCo as on the lab):
+    // 1.6 with 2 kg is not 1.6 without.
+    let model = task_space_control::model::load_model(None).unwrap();
+    let mut light = ExperimentConfig::preset("1.6").unwrap();
+    light.set("engine=mujoco").unwrap();
+    let mut heavy = light.clone();
+    heavy.set("payload=2").unwrap();
+    let (mut a, mut b) = (Experiment::new(model.clone(), light).unwrap(), Experiment::new(model, heavy).unwrap());
+    for _ in 0..1000 {
+        a.advance().unwrap();
+        b.advance().unwrap();
+    }
+    let d = (&a.state.q - &b.state.q).amax();
+    assert!(d > 1e-3, "2 kg moved MuJoCo's arm by only {d} rad in 1 s");
+}
+
+#[test]
+fn a_payload_changed_live_on_mujoco_follows_the_lab_engine() {
+    // set_config on a running simulator: the payload goes on MuJoCo's body
+    // and comes off again, as the lab engine's second model does.
+    let model = task_space_control::model::load_model(None).unwrap();
+    let mut cfg = ExperimentConfig::preset("2.1").unwrap();
+    let mut lab = Experiment::new(model.clone(), cfg.clone()).unwrap();
+    cfg.set("engine=mujoco").unwrap();
+    let mut mj = Experiment::new(model.clone(), cfg).unwrap();
+    for k in 0..3000 {
+        if k == 1000 || k == 2000 {
+            for e in [&mut lab, &mut mj] {
+                let mut c = e.sim.config.clone();
+                (c.payload, c.joint_damping) = if k == 1000 { (1.5, PerJoint::All(2.0)) } else { (0.0, PerJoint::All(0.0)) };
+                e.sim.set_config(&model, c).unwrap();
+            }
+        }
+        lab.advance().unwrap();
+        mj.advance().unwrap();
+        let d = (&lab.state.q - &mj.state.q).amax();
+        assert!(d <= TOLERANCE, "step {k}: the engines differ by {d:e} rad");
     }
 }
 

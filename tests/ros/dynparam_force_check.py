@@ -45,7 +45,7 @@ class DynparamForceTest(unittest.TestCase):
         code, out = dynparam("get", NODE)
         self.assertEqual(code, 0, out)
         got = ast.literal_eval(out.strip().splitlines()[-1])
-        self.assertEqual({k: v for k, v in got.items() if k != "groups"},
+        self.assertEqual({k: v for k, v in got.items() if k.startswith("force_")},
                          {"force_on": False, "force_magnitude": 0.0, "force_direction_x": 0.0, "force_direction_y": 0.0, "force_direction_z": 1.0})
         client = Client(NODE, timeout=10)
         descr = {p["name"]: p for p in client.get_parameter_descriptions(timeout=10)}

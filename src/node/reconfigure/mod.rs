@@ -12,6 +12,8 @@
 //!   `--set NAME=VALUE` settings, refused by name when out of range or of
 //!   the wrong type).
 //! * [`ExternalForce`] — `sim_node`'s push (on/off, magnitude, direction).
+//! * [`ArmImperfections`] — `sim_node`'s real arm's imperfections (the
+//!   runner's `payload` … `delay_steps`), changed on the running simulator.
 //!
 //! The settings these give are kept in step with the private ROS
 //! parameters by [`crate::node::param_sync::ParamSync`].
@@ -30,12 +32,19 @@
 //! | `kp_<joint>`, `kd_<joint>` | `kp`, `kd` (1.3's joint PD), likewise |
 //! | `rho`, `pseudo_inverse`, `null_space`, `torque_limits` | the same names |
 //! | `torque_rate_limit` | `torque_rate_limit` (0 = `none`) |
+//!
+//! On `sim_node`, beside the force: `payload`, `payload_com`,
+//! `joint_damping`, `joint_friction`, `armature`, `noise_q`, `noise_qd`,
+//! `seed`, `delay_steps`, the runner's settings of the same names (a
+//! per-joint list and `payload_com` as the `--set` text).
 
 mod controller;
 mod description;
 mod external_force;
+mod imperfections;
 
 pub use controller::ControllerParams;
 pub(crate) use controller::{joint_gain, null_space_name, pseudo_inverse_name};
 pub use description::{EnumChoice, ParamSpec, ParamType, ParamValue, ROOT_GROUP};
 pub use external_force::{ExternalForce, FORCE_PARAMS};
+pub use imperfections::{ArmImperfections, MAX_NOISE, MAX_PAYLOAD, MAX_SEED};
