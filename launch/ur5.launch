@@ -6,6 +6,7 @@
     roslaunch task_space_control ur5.launch exercise:=2.1
     roslaunch task_space_control ur5.launch exercise:=1.4 mode:=realtime rviz:=false
     roslaunch task_space_control ur5.launch exercise:=3.1 sim:=in_process
+    roslaunch task_space_control ur5.launch exercise:=2.3 engine:=mujoco
 
   Arguments
     exercise          the lab exercise preset to run (1.3 ... 3.6)
@@ -18,6 +19,9 @@
                       to the offline runner); realtime: steps follow the 1 kHz
                       wall clock, the last command held, a watchdog holding
                       the arm when commands stop
+    engine            sim_node's engine (sim:=standalone): lab, or mujoco
+                      (MuJoCo on the same URDF; nodes built with
+                      scripts/build_ros.sh --features mujoco)
     real_time_factor  lockstep only: at most this many simulated seconds per
                       wall-clock second (0: as fast as the loop goes)
     use_sim_time      nodes (RViz, robot_state_publisher) follow /clock
@@ -40,6 +44,7 @@
   <arg name="controller" default=""/>
   <arg name="sim" default="standalone"/>
   <arg name="mode" default="lockstep"/>
+  <arg name="engine" default="lab"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="true"/>
@@ -58,6 +63,7 @@
         name="sim_node" output="screen" required="true">
     <param name="exercise" type="str" value="$(arg exercise)"/>
     <param name="mode" type="str" value="$(arg mode)"/>
+    <param name="engine" type="str" value="$(arg engine)"/>
     <param name="real_time_factor" type="str" value="$(arg real_time_factor)"/>
   </node>
 

@@ -9,11 +9,11 @@ use crate::control::TorqueLimits;
 use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
 use crate::parse::parse_vector;
-use crate::sim::{JointImpedance, SimConfig};
+use crate::sim::{Engine, JointImpedance, SimConfig};
 
 /// The settings [`SimSetup::set_value`] knows.
 pub const SIM_SETTINGS: &[&str] =
-    &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd", "lock_joints"];
+    &["exercise", "q0", "dt", "ext_force", "ext_force_start", "torque_limits", "frame", "kp", "kd", "lock_joints", "engine"];
 
 /// The simulated arm's start and the gains of its joint impedance.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,6 +139,13 @@ impl SimSetup {
             "kp" => self.kp = gains()?,
             "kd" => self.kd = gains()?,
             "lock_joints" => self.lock_joints = value.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect(),
+            // An engine this build does not have is refused here, naming
+            // the cargo feature: the node keeps the lab engine.
+            "engine" => {
+                let engine = Engine::parse(name, value)?;
+                engine.check_built()?;
+                self.sim.engine = engine;
+            }
             _ => return Err(Error::Config(format!("unknown setting `{name}` (known: {})", SIM_SETTINGS.join(" ")))),
         }
         Ok(())
@@ -213,6 +220,26 @@ mod tests {
         let imp = s.impedance(6).unwrap();
         assert_eq!((imp.kp[5], imp.kd[0]), (400.0, 26.0));
         assert_eq!(SimSetup::default().impedance(6).unwrap(), JointImpedance::zero(6));
+    }
+
+    #[test]
+    fn the_engine_is_a_setting_and_one_this_build_lacks_is_refused_naming_the_feature() {
+        let (s, refused) = SimSetup::from_settings([("exercise", "2.3"), ("engine", "lab")]);
+        assert!(refused.is_empty(), "{refused:?}");
+        assert_eq!(s.sim.engine, Engine::Lab);
+        let (s, refused) = SimSetup::from_settings([("engine", "bullet")]);
+        assert_eq!((s.sim.engine, refused.len()), (Engine::Lab, 1));
+        assert!(refused[0].to_string().contains("`engine` takes lab or mujoco, got `bullet`"), "{}", refused[0]);
+        let (s, refused) = SimSetup::from_settings([("engine", "mujoco")]);
+        if cfg!(feature = "mujoco") {
+            assert!(refused.is_empty(), "{refused:?}");
+            assert_eq!(s.sim.engine, Engine::Mujoco);
+        } else {
+            // Refused, the lab engine kept.
+            assert_eq!((s.sim.engine, refused.len()), (Engine::Lab, 1));
+            let e = refused[0].to_string();
+            assert!(e.contains("cargo feature `mujoco`") && e.contains("scripts/install_mujoco.sh"), "{e}");
+        }
     }
 
     #[test]

@@ -158,11 +158,18 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
 /// named in `locked` made fixed at zero ([`Model::from_urdf_locked`], the
 /// runner's `lock_joints`). The error names the source and what was wrong.
 pub fn load_model(urdf_file: Option<&str>, preset_urdf: Option<&str>, locked: &[String], node: &str) -> Result<Model, String> {
-    let build = |text: &str, source: &str| -> Result<Model, String> {
+    load_robot(urdf_file, preset_urdf, locked, node).map(|(model, _)| model)
+}
+
+/// [`load_model`], with the URDF text the model was built from (what an
+/// engine that loads the URDF itself, MuJoCo, reads).
+pub fn load_robot(urdf_file: Option<&str>, preset_urdf: Option<&str>, locked: &[String], node: &str) -> Result<(Model, String), String> {
+    let build = |text: &str, source: &str| -> Result<(Model, String), String> {
         let robot = urdf_rs::read_from_string(text).map_err(|e| format!("{source}: {}", crate::Error::UrdfParse(e.to_string())))?;
-        Model::from_urdf_locked(&robot, locked).map_err(|e| format!("{source}: {e}"))
+        let model = Model::from_urdf_locked(&robot, locked).map_err(|e| format!("{source}: {e}"))?;
+        Ok((model, text.to_string()))
     };
-    let file = |path: &str, source: &str| -> Result<Model, String> {
+    let file = |path: &str, source: &str| -> Result<(Model, String), String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{source} `{path}`: cannot read it: {e}"))?;
         build(&text, &format!("{source} `{path}`"))
     };

@@ -75,9 +75,12 @@
 //! `~kp`, `~kd` (impedance gains: one value or one per joint; zero by
 //! default, i.e. pure torque), `~lock_joints` (movable joints of the URDF
 //! held fixed at zero, comma separated: the Panda's fingers; default the
-//! preset's). The robot: `~urdf_file`, else `/robot_description`, else the
-//! preset's `urdf:`, else the built-in UR5; `~frame` the link the force
-//! acts on. `/joint_states` names the model's joints, in order: the locked
+//! preset's), `~engine` (`lab`, the default, or `mujoco`: MuJoCo's
+//! dynamics on the same URDF, in a build with the cargo feature `mujoco`;
+//! a build without it refuses the parameter, naming the feature, and runs
+//! the lab engine). The robot: `~urdf_file`, else `/robot_description`,
+//! else the preset's `urdf:`, else the built-in UR5; `~frame` the link the
+//! force acts on. `/joint_states` names the model's joints, in order: the locked
 //! ones are not joints of the model and are not published. A bad parameter
 //! is refused with an error naming it and its default used.
 
@@ -95,7 +98,7 @@ use crate::node::input::{Refusals, StateBounds, StepGuard};
 use crate::node::sim_setup::{SimSetup, SIM_SETTINGS};
 use crate::node::tcpros::check_joint_state;
 use crate::node::watchdog::Watchdog;
-use crate::sim::{JointImpedance, SimState, Simulator, StepOutcome};
+use crate::sim::{JointImpedance, RobotSource, SimState, Simulator, StepOutcome};
 use crate::Model;
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
@@ -603,7 +606,7 @@ fn run() -> Result<(), String> {
         params_refused.push(msg);
     }
     let urdf_file = params.get("urdf_file").and_then(|v| v.as_ref().ok()).cloned();
-    let model = load_model(urdf_file.as_deref(), setup.urdf.as_deref(), &setup.lock_joints, NODE)?;
+    let (model, urdf) = load_robot(urdf_file.as_deref(), setup.urdf.as_deref(), &setup.lock_joints, NODE)?;
     for e in setup.fit(&model) {
         rosrust::ros_err!("{}: {}", NODE, e);
     }
@@ -616,7 +619,10 @@ fn run() -> Result<(), String> {
         }
     }
     let frame = model.frame_id(&setup.frame).map_err(|e| e.to_string())?;
-    let sim = Simulator::new(&model, frame, setup.sim.clone()).map_err(|e| e.to_string())?;
+    // The engine (`~engine`): MuJoCo loads the URDF the model was built from
+    // and refuses, naming the robot, one it cannot load.
+    let source = RobotSource { urdf: &urdf, lock_joints: &setup.lock_joints };
+    let sim = Simulator::with_robot(&model, frame, setup.sim.clone(), source).map_err(|e| e.to_string())?;
     let impedance = setup.impedance(model.nv).map_err(|e| e.to_string())?;
     let clock = StepClock::new(setup.sim.dt).map_err(|e| e.to_string())?;
     rosrust::ros_info!(
