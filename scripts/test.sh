@@ -5,19 +5,22 @@
 #
 # 1. installs what the tests need on a fresh Debian 12 machine: Debian's ROS 1
 #    packages and a font for the plots (apt-get, as root or through sudo),
-#    and example-robot-data, the UR5's meshes and the Panda (pip);
+#    example-robot-data, the UR5's meshes and the Panda (pip), and the
+#    MuJoCo library (pip, scripts/install_mujoco.sh) for the `mujoco` feature;
 # 2. gates: `cargo fmt --check`; clippy on every target with warnings as
 #    errors, and the docs with rustdoc's warnings as errors, each without
 #    and with the `ros` feature;
 # 3. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner, the nodes' logic), which need no ROS;
 # 4. links the ROS nodes of that same build (scripts/build_ros.sh), runs
-#    every rostest in tests/ros/ and a 60 s soak of the realtime pair
-#    (scripts/soak.sh: no non-finite value, both nodes up to the end).
+#    every rostest in tests/ros/ (scripts/run_rostests.sh: two side by side,
+#    then the rate checks alone) and, beside the first ones, a 60 s soak of
+#    the realtime pair (scripts/soak.sh: no non-finite value, both nodes up
+#    to the end).
 #
 # Steps 3 and 4 share one build: the `ci` profile of Cargo.toml (release's
 # optimisation without what only the benchmarks need; the same results bit
-# for bit) with the `ros` feature. A failed gate or test does not stop the
+# for bit) with the `ros` and `mujoco` features. A failed gate or test does not stop the
 # run: everything runs, and the exit status says whether all passed. At the
 # end it prints each phase's time and outcome.
 #
@@ -32,8 +35,10 @@ cd "$repo"
 ros=1
 [ "${TSC_SKIP_ROS:-0}" = 1 ] && ros=0
 profile=(--profile ci)
-features=()
-[ "$ros" = 1 ] && features=(--features ros)
+# MuJoCo (the `mujoco` feature, the second engine) is in every build that
+# tests: its library comes from scripts/install_mujoco.sh (pip).
+features=(--features mujoco)
+[ "$ros" = 1 ] && features=(--features ros,mujoco)
 
 # Phases: `check NAME CMD...` runs one; its time and outcome go in the
 # table printed at the end (on any exit). A failed check does not stop the
@@ -42,15 +47,30 @@ features=()
 # needs: its failure ends the run.
 phase_names=()
 phase_secs=()
+phase_cpu=()
 phase_results=()
 failures=()
+# cpu_now sets $cpu to the CPU seconds (user + system) of every child
+# process that has ended so far: `times` of this shell (run in it, not in a
+# $(...) subshell, whose count starts at zero). On a machine shared with other work, a phase's CPU time
+# says what it costs, its wall time what it took there.
+times_file="$(mktemp "${TMPDIR:-/tmp}/test_sh_times.XXXXXX")"
+cpu=0
+cpu_now() {
+  times >"$times_file"
+  cpu="$(awk 'NR == 2 { split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%.0f\n", u[1] * 60 + u[2] + s[1] * 60 + s[2] }' "$times_file")"
+}
 check() {
-  local name=$1 t0=$SECONDS rc=0
+  local name=$1 t0=$SECONDS c0 rc=0
   shift
+  cpu_now
+  c0=$cpu
   echo "=== $name"
   "$@" || rc=$?
   phase_names+=("$name")
   phase_secs+=($((SECONDS - t0)))
+  cpu_now
+  phase_cpu+=($((cpu - c0)))
   if [ "$rc" -eq 0 ]; then
     phase_results+=(ok)
   else
@@ -66,12 +86,17 @@ must() {
 print_phase_times() {
   local status=$? i
   echo "=== phase times, load average $(uptime | sed 's/.*load average: //') (1, 5, 15 min), $(nproc) cores"
+  echo "  wall s   CPU s  result       phase"
   for i in "${!phase_names[@]}"; do
-    printf '%6d s  %-8s  %s\n' "${phase_secs[i]}" "${phase_results[i]}" "${phase_names[i]}"
+    printf '%8d %7d  %-11s  %s\n' "${phase_secs[i]}" "${phase_cpu[i]}" "${phase_results[i]}" "${phase_names[i]}"
   done
-  printf '%6d s  total\n' "$SECONDS"
+  cpu_now
+  printf '%8d %7d  total\n' "$SECONDS" "$cpu"
+  rm -f "$times_file"
   if [ "${#failures[@]}" -gt 0 ]; then
-    echo "test.sh: FAILED: $(printf '%s; ' "${failures[@]}")"
+    local list
+    printf -v list '%s; ' "${failures[@]}"
+    echo "test.sh: FAILED: ${list%; }"
   elif [ "$status" -ne 0 ]; then
     echo "test.sh: FAILED (exit status $status)"
   fi
@@ -101,20 +126,24 @@ robot_data() {
 }
 must "example-robot-data (pip)" robot_data
 
+# The MuJoCo library (pip wheel) that the `mujoco` feature links, and where
+# the test binaries and the nodes load it from.
+mujoco_lib() {
+  MUJOCO_DYNAMIC_LINK_DIR="$(scripts/install_mujoco.sh)" && export MUJOCO_DYNAMIC_LINK_DIR || return
+  export LD_LIBRARY_PATH="$MUJOCO_DYNAMIC_LINK_DIR${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+}
+must "MuJoCo library (pip)" mujoco_lib
+
 must "cargo fetch" cargo fetch --locked
 
 check "cargo fmt --check" cargo fmt --check || true
 check "cargo clippy --all-targets -D warnings" cargo clippy --locked --all-targets -- -D warnings || true
-if [ "$ros" = 1 ]; then
-  check "cargo clippy --all-targets --features ros -D warnings" cargo clippy --locked --all-targets --features ros -- -D warnings || true
-fi
+check "cargo clippy --all-targets ${features[*]} -D warnings" cargo clippy --locked --all-targets "${features[@]}" -- -D warnings || true
 check "cargo doc -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps || true
-if [ "$ros" = 1 ]; then
-  check "cargo doc --features ros -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps --features ros || true
-fi
+check "cargo doc ${features[*]} -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps "${features[@]}" || true
 
 cargo_test() {
-  cargo test --locked "${profile[@]}" "${features[@]}" && return 0
+  cargo test --locked --no-fail-fast "${profile[@]}" "${features[@]}" && return 0
   # A proptest failure appends its seed to tests/proptest-regressions/:
   # shown here, where a CI log keeps it, for the line to be committed.
   git --no-pager diff -- tests/proptest-regressions || true
@@ -130,10 +159,25 @@ fi
 
 # The nodes and examples cargo test has just built (the same profile and
 # features: nothing is compiled again), linked for roslaunch.
-must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}"
+must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}" --features mujoco
 
-check "rostest" scripts/run_rostests.sh || true
-
-check "soak, ${TSC_SOAK_DURATION:-60} s" env DURATION="${TSC_SOAK_DURATION:-60}" scripts/soak.sh || true
+# The soak runs beside the rostests that run side by side (its pass/fail
+# checks are of values and of the nodes staying up, not of timing; its
+# cycle figures are reported with the load average), and the rate checks
+# among the rostests wait for it to end.
+soak_duration="${TSC_SOAK_DURATION:-60}"
+soak_log="$(mktemp "${TMPDIR:-/tmp}/test_sh_soak.XXXXXX")"
+env DURATION="$soak_duration" scripts/soak.sh >"$soak_log" 2>&1 &
+soak_pid=$!
+check "rostest (and the soak, beside the side-by-side ones)" \
+  env TSC_ROSTEST_AFTER_PID="$soak_pid" scripts/run_rostests.sh || true
+soak() {
+  local rc=0
+  wait "$soak_pid" || rc=$?
+  cat "$soak_log"
+  rm -f "$soak_log"
+  return "$rc"
+}
+check "soak, $soak_duration s (its result)" soak || true
 
 [ "${#failures[@]}" -eq 0 ]

@@ -51,7 +51,10 @@
 //! `/joint_states` comes in through a `tcpros::DirectSubscriber` and
 //! `/command` goes out through a `tcpros::DirectPublisher`, read and written
 //! by the loop itself; `~spin_us` (50 µs, 0 on one CPU) is how long the loop
-//! polls for the next state before it blocks.
+//! polls for the next state before it blocks. `~lanes` false (read at the
+//! start; default true) takes every subscribed topic through rosrust's
+//! subscribers and publishes `/command` through rosrust's publisher
+//! instead (docs/transport.md).
 //!
 //! Messages that cannot be used (empty, a missing, unknown or repeated
 //! joint, fields of the wrong length, NaN or Inf, q or q̇ beyond
@@ -114,7 +117,7 @@ use std::time::{Duration, Instant};
 
 use super::reconfigure::{settings_part, ControllerSettings};
 use super::target_handle::TargetHandleServer;
-use super::tcpros::{DirectPublisher, DirectSubscriber};
+use super::tcpros::Subscriber;
 use super::*;
 use crate::control::Controller;
 use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
@@ -160,6 +163,7 @@ const NODE_OPTIONS: &[&str] = &[
     "stats_file",
     "spin_us",
     "tcpros_lane",
+    "lanes",
     "state_timeout",
     "max_joint_position",
     "max_joint_velocity",
@@ -355,9 +359,9 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     out.status("started", 0.0, &ep.session, "");
 
     // Read in this thread, each message checked before it is decoded.
-    let mut states = DirectSubscriber::<JointState>::new("/joint_states", check_joint_state)?;
-    let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
-    let mut handle = TargetHandleServer::new(NODE, &ep.session, ep.time())?;
+    let mut states = Subscriber::<JointState>::new("/joint_states", check_joint_state, out.transport)?;
+    let mut targets = Subscriber::<PoseStamped>::new("~target", check_pose_stamped, out.transport)?;
+    let mut handle = TargetHandleServer::new(NODE, &ep.session, ep.time(), out.transport)?;
     let spin = option_spin(&reconf.params, NODE);
     let origin = Instant::now();
     // Waits no longer than the watchdog's resolution needs.
@@ -462,9 +466,9 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
         rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
     let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
-    let mut wrench = WrenchInput::new(NODE, max_wrench)?;
-    let mut targets = DirectSubscriber::<PoseStamped>::new("~target", check_pose_stamped)?;
-    let mut handle = TargetHandleServer::new(NODE, &exp.session, exp.state.t)?;
+    let mut wrench = WrenchInput::new(NODE, max_wrench, out.transport)?;
+    let mut targets = Subscriber::<PoseStamped>::new("~target", check_pose_stamped, out.transport)?;
+    let mut handle = TargetHandleServer::new(NODE, &exp.session, exp.state.t, out.transport)?;
 
     let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
     if joint_states.subscriber_count() < min_subscribers {
