@@ -7,6 +7,7 @@
     roslaunch task_space_control ur5.launch exercise:=1.4 mode:=realtime rviz:=false
     roslaunch task_space_control ur5.launch exercise:=3.1 sim:=in_process
     roslaunch task_space_control ur5.launch exercise:=2.3 engine:=mujoco
+    roslaunch task_space_control ur5.launch exercise:=2.4 engine:=mujoco   (press on a table)
 
   Arguments
     exercise          the lab exercise preset to run (1.3 ... 3.6)

@@ -9,7 +9,7 @@ use crate::control::{ControllerConfig, ControllerKind, LimitsConfig, NullSpace, 
 use crate::error::{Error, Result};
 use crate::model::{FrameKind, Model};
 use crate::parse::parse_vector;
-use crate::sim::{Engine, SimConfig};
+use crate::sim::{lab_refuses_scene, Engine, Scene, SimConfig};
 use crate::trajectory::{OrientationReferenceConfig, PositionReferenceConfig};
 
 /// The most steps a run may have (duration / dt): 10⁷, 2.8 h at 1 kHz, a
@@ -66,6 +66,10 @@ pub struct ExperimentConfig {
     /// the model is built (the Panda's fingers); default none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub lock_joints: Vec<String>,
+    /// Boxes fixed in the world that the tool touches (a table, a wall):
+    /// contact, which only the `mujoco` engine has; default none.
+    #[serde(default, skip_serializing_if = "Scene::is_empty")]
+    pub scene: Scene,
 }
 
 fn hold() -> OrientationReferenceConfig {
@@ -100,6 +104,14 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("3.6", include_str!("../../config/exercises/3.6.yaml")),
 ];
 
+/// The exercises beyond the lab (contact: the MuJoCo engine), run by name
+/// and not part of `run all`: (name, YAML text).
+pub const CONTACT_PRESETS: &[(&str, &str)] = &[
+    ("2.4", include_str!("../../config/exercises/contact/2.4.yaml")),
+    ("2.5", include_str!("../../config/exercises/contact/2.5.yaml")),
+    ("3.7", include_str!("../../config/exercises/contact/3.7.yaml")),
+];
+
 /// Names of the presets.
 pub fn preset_names() -> Vec<&'static str> {
     PRESETS.iter().map(|(n, _)| *n).collect()
@@ -114,7 +126,7 @@ impl ExperimentConfig {
 
     /// A built-in preset, or a YAML file if `name` is a path that exists.
     pub fn preset(name: &str) -> Result<Self> {
-        if let Some((_, text)) = PRESETS.iter().find(|(n, _)| *n == name) {
+        if let Some((_, text)) = PRESETS.iter().chain(CONTACT_PRESETS).find(|(n, _)| *n == name) {
             return Self::from_yaml(text, &format!("preset {name}"));
         }
         let path = std::path::Path::new(name);
@@ -132,7 +144,12 @@ impl ExperimentConfig {
             }
             return Ok(cfg);
         }
-        Err(Error::Config(format!("unknown exercise `{name}` (known: {}, or a .yaml file)", preset_names().join(" "))))
+        let contact: Vec<&str> = CONTACT_PRESETS.iter().map(|(n, _)| *n).collect();
+        Err(Error::Config(format!(
+            "unknown exercise `{name}` (known: {}; with contact, on MuJoCo: {}; or a .yaml file)",
+            preset_names().join(" "),
+            contact.join(" ")
+        )))
     }
 
     /// Checks values that serde cannot.
@@ -141,6 +158,10 @@ impl ExperimentConfig {
         self.position.validate()?;
         self.orientation.validate()?;
         self.sim.validate()?;
+        self.scene.validate()?;
+        if !self.scene.is_empty() && self.sim.engine == Engine::Lab {
+            return Err(lab_refuses_scene(&self.scene));
+        }
         self.limits.validate(nv)?;
         self.sim.actuator_limits().validate(nv)?;
         if self.q0.len() != nv || self.q0.iter().any(|x| !x.is_finite()) {

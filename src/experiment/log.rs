@@ -81,6 +81,21 @@ pub fn lab_log_header(n_joints: usize) -> Vec<String> {
     header
 }
 
+/// The force/torque sensor's columns, after the lab's on an engine with
+/// contact (MuJoCo): the contact wrench at the controlled frame's origin,
+/// force (N) then moment (N·m), world axes.
+pub const CONTACT_COLUMNS: [&str; 6] = ["fx_contact", "fy_contact", "fz_contact", "tx_contact", "ty_contact", "tz_contact"];
+
+/// The log header of a run: [`lab_log_header`], then [`CONTACT_COLUMNS`]
+/// when the engine has a force/torque sensor (`contact`).
+pub fn log_header(n_joints: usize, contact: bool) -> Vec<String> {
+    let mut header = lab_log_header(n_joints);
+    if contact {
+        header.extend(CONTACT_COLUMNS.iter().map(|s| s.to_string()));
+    }
+    header
+}
+
 /// Column-major in-memory log: one `Vec<f64>` per header name, all of the
 /// same length (the number of rows).
 #[derive(Debug, Clone, PartialEq)]

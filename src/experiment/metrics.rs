@@ -16,7 +16,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use super::log::LogBuffer;
+use super::log::{LogBuffer, CONTACT_COLUMNS};
 use crate::control::{JointLimitStats, TorqueLimitStats, TorqueLimits};
 use crate::error::Error;
 
@@ -110,6 +110,48 @@ pub struct Metrics {
     /// does not say it).
     #[serde(default)]
     pub limits: Option<LimitMetrics>,
+    /// What the force/torque sensor at the controlled frame read (a log
+    /// with the contact columns `fx_contact … tz_contact`: a run on the
+    /// MuJoCo engine); absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<ContactMetrics>,
+}
+
+/// The force/torque sensor's reading over a run: the contact wrench at the
+/// controlled frame's origin, world axes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactMetrics {
+    /// Steps with a contact force (|F| > 0).
+    pub steps_in_contact: usize,
+    /// The first time with a contact force \[s\] (null: never).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub first_contact_time: f64,
+    /// max |F| \[N\].
+    #[serde(deserialize_with = "nan_if_null")]
+    pub max_force: f64,
+    /// The mean force (fx, fy, fz) over the steady-state window \[N\].
+    #[serde(deserialize_with = "vec_nan_if_null")]
+    pub steady_state_force: Vec<f64>,
+    /// The mean moment (tx, ty, tz) over the steady-state window \[N·m\].
+    #[serde(deserialize_with = "vec_nan_if_null")]
+    pub steady_state_torque: Vec<f64>,
+}
+
+/// The contact metrics of `log` from row `ss_start` on as the steady
+/// state; `None` without the contact columns.
+fn contact_metrics(log: &LogBuffer, t: &[f64], ss_start: usize) -> Option<ContactMetrics> {
+    let cols: Vec<&[f64]> = CONTACT_COLUMNS.iter().map(|c| log.column(c)).collect::<Option<_>>()?;
+    let n = log.len();
+    let norm = |i: usize| (cols[0][i] * cols[0][i] + cols[1][i] * cols[1][i] + cols[2][i] * cols[2][i]).sqrt();
+    let touching: Vec<usize> = (0..n).filter(|&i| norm(i) > 0.0).collect();
+    let mean = |c: &[f64]| c[ss_start..].iter().sum::<f64>() / (n - ss_start).max(1) as f64;
+    Some(ContactMetrics {
+        steps_in_contact: touching.len(),
+        first_contact_time: touching.first().map_or(f64::NAN, |&i| t[i]),
+        max_force: max_abs((0..n).map(norm)),
+        steady_state_force: cols[..3].iter().map(|c| mean(c)).collect(),
+        steady_state_torque: cols[3..].iter().map(|c| mean(c)).collect(),
+    })
 }
 
 /// A run against the arm's limits: the torque limits the controller's
@@ -254,6 +296,7 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
         diverged: divergence_reason.is_some(),
         divergence_reason,
         limits: None,
+        contact: contact_metrics(log, t, ss_start),
     })
 }
 

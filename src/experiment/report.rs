@@ -101,6 +101,14 @@ pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: b
             &mut plots,
         )?;
     }
+    if log.column("fx_contact").is_some() {
+        let f = [col(log, "fx_contact")?, col(log, "fy_contact")?, col(log, "fz_contact")?];
+        let m = [col(log, "tx_contact")?, col(log, "ty_contact")?, col(log, "tz_contact")?];
+        let title = format!("{exercise}: contact force at the controlled frame (world)");
+        save(xyz_figure(&title, "N", t, f, None, ["fx", "fy", "fz"]), "contact_force.png", &mut plots)?;
+        let title = format!("{exercise}: contact moment about the controlled frame's origin (world)");
+        save(xyz_figure(&title, "N·m", t, m, None, ["tx", "ty", "tz"]), "contact_torque.png", &mut plots)?;
+    }
     Ok(Report { exercise: exercise.to_string(), title: title.to_string(), dir: dir.to_path_buf(), plots, metrics, warning })
 }
 

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 use super::config::ExperimentConfig;
-use super::log::{lab_log_header, LogBuffer};
+use super::log::{log_header, LogBuffer};
 use super::metrics::LimitMetrics;
 use super::session::ControlSession;
 use crate::control::{TaskReference, TaskState};
@@ -61,12 +61,12 @@ impl Experiment {
             // An engine that loads the robot: the URDF the model was built from.
             _ => {
                 let urdf = crate::model::urdf_text(session.config.urdf.as_deref())?;
-                let source = RobotSource { urdf: &urdf, lock_joints: &session.config.lock_joints };
+                let source = RobotSource { urdf: &urdf, lock_joints: &session.config.lock_joints, scene: &session.config.scene };
                 Simulator::with_robot(&session.model, session.task.frame, session.config.sim.clone(), source)?
             }
         };
         let state = SimState::at_rest(&session.config.q0);
-        let width = lab_log_header(session.model.nv).len();
+        let width = log_header(session.model.nv, sim.contact_wrench().is_some()).len();
         Ok(Self { session, sim, state, unwrapper: Unwrapper::default(), row: vec![0.0; width], diverged: None })
     }
 
@@ -87,7 +87,7 @@ impl Experiment {
 
     /// An empty log with room for the whole run.
     pub fn new_log(&self) -> Result<LogBuffer> {
-        LogBuffer::with_capacity(&lab_log_header(self.session.model.nv), self.session.config.steps() + 1)
+        LogBuffer::with_capacity(&log_header(self.session.model.nv, self.sim.contact_wrench().is_some()), self.session.config.steps() + 1)
     }
 
     /// The reference at time t.
@@ -96,14 +96,26 @@ impl Experiment {
     }
 
     /// One control tick and one simulation step; appends the row of the
-    /// step's start to `log`. Allocation-free.
+    /// step's start to `log` (with a force/torque sensor, MuJoCo's, its
+    /// reading in the step: the contact wrench at the step's start state; a
+    /// refused step's row then holds NaN there). Allocation-free.
     pub fn step(&mut self, log: &mut LogBuffer) -> Result<()> {
         let t = self.state.t;
         self.session.tick(t, self.state.q.as_slice(), self.state.v.as_slice())?;
         self.fill_row();
+        if self.sim.contact_wrench().is_none() {
+            log.push_row(&self.row)?;
+            return self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice());
+        }
+        let stepped = self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice());
+        let sensed = match (&stepped, self.sim.contact_wrench()) {
+            (Ok(()), Some(w)) => w,
+            _ => [f64::NAN; 6],
+        };
+        let at = self.row.len() - 6;
+        self.row[at..].copy_from_slice(&sensed);
         log.push_row(&self.row)?;
-        self.sim.step(&self.session.model, &mut self.state, self.session.torque().as_slice())?;
-        Ok(())
+        stepped
     }
 
     /// One control tick and one simulation step without logging (the

@@ -3,6 +3,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::sim::Scene;
+
 /// An RGBA colour.
 pub type Rgba = [f32; 4];
 
@@ -14,6 +16,12 @@ pub enum MarkerShape {
     /// An arrow from `points[0]` to `points[1]`; scale = (shaft diameter,
     /// head diameter, head length).
     Arrow,
+    /// A box centred at `points[0]`, turned by the unit quaternion `quat`
+    /// (x, y, z, w); scale = its full extent along its own x, y, z.
+    Cube {
+        /// The orientation (x, y, z, w).
+        quat: [f64; 4],
+    },
 }
 
 /// One marker, in `frame`.
@@ -78,6 +86,47 @@ pub fn force_arrow(p: &Vector3<f64>, force: &Vector3<f64>) -> Option<MarkerSpec>
     })
 }
 
+/// `/scene`: the scene's boxes, grey, half transparent (ids in scene order).
+pub fn scene_markers(scene: &Scene) -> Vec<MarkerSpec> {
+    scene
+        .boxes
+        .iter()
+        .zip(0..)
+        .map(|(b, id)| {
+            let q = b.rotation();
+            MarkerSpec {
+                id,
+                ns: "scene",
+                shape: MarkerShape::Cube { quat: [q.i, q.j, q.k, q.w] },
+                points: [b.centre(), b.centre()],
+                scale: b.size,
+                color: [0.6, 0.6, 0.6, 0.6],
+            }
+        })
+        .collect()
+}
+
+/// How many metres of arrow a newton of contact force draws (the external
+/// force's `/arrow` draws 1/100: a contact force is smaller).
+pub const WRENCH_ARROW_SCALE: f64 = 1.0 / 50.0;
+
+/// `/ee_wrench_arrow`: the contact force the sensor at the controlled frame
+/// reads, an orange arrow from the frame's origin p to p + F/50. None when
+/// F = 0 (no contact).
+pub fn wrench_arrow(p: &Vector3<f64>, force: &Vector3<f64>) -> Option<MarkerSpec> {
+    if force.norm() == 0.0 {
+        return None;
+    }
+    Some(MarkerSpec {
+        id: 0,
+        ns: "ee_wrench",
+        shape: MarkerShape::Arrow,
+        points: [*p, p + force * WRENCH_ARROW_SCALE],
+        scale: [0.015, 0.03, 0.02],
+        color: [1.0, 0.5, 0.0, 1.0],
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,5 +142,24 @@ mod tests {
         let a = force_arrow(&p, &Vector3::new(0.0, 0.0, 200.0)).unwrap();
         assert!((a.points[1] - Vector3::new(0.1, 0.2, 2.3)).norm() < 1e-12);
         assert!(force_arrow(&p, &Vector3::zeros()).is_none());
+        let w = wrench_arrow(&p, &Vector3::new(0.0, 0.0, 50.0)).unwrap();
+        assert!((w.points[1] - Vector3::new(0.1, 0.2, 1.3)).norm() < 1e-12);
+        assert!(wrench_arrow(&p, &Vector3::zeros()).is_none());
+    }
+
+    #[test]
+    fn scene_boxes_are_cubes_where_the_scene_puts_them() {
+        let scene: Scene = serde_yaml::from_str(
+            "boxes: [{ name: table, pos: [0.5, 0.2, 0.3], size: [0.4, 0.3, 0.04] }, \
+             { name: wall, pos: [1, 0, 0], rpy: [0, 0, 1.5707963267948966], size: [0.1, 1, 1] }]",
+        )
+        .unwrap();
+        let m = scene_markers(&scene);
+        assert_eq!(m.len(), 2);
+        assert_eq!((m[0].id, m[0].points[0], m[0].scale), (0, Vector3::new(0.5, 0.2, 0.3), [0.4, 0.3, 0.04]));
+        assert_eq!(m[0].shape, MarkerShape::Cube { quat: [0.0, 0.0, 0.0, 1.0] });
+        let MarkerShape::Cube { quat } = m[1].shape else { panic!("{:?}", m[1].shape) };
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        assert!((quat[2] - h).abs() < 1e-15 && (quat[3] - h).abs() < 1e-15, "{quat:?}");
     }
 }

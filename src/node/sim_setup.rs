@@ -9,7 +9,7 @@ use crate::control::TorqueLimits;
 use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
 use crate::parse::parse_vector;
-use crate::sim::{Engine, JointImpedance, SimConfig};
+use crate::sim::{Engine, JointImpedance, Scene, SimConfig};
 
 /// The settings [`SimSetup::set_value`] knows.
 pub const SIM_SETTINGS: &[&str] =
@@ -36,6 +36,8 @@ pub struct SimSetup {
     /// Movable joints of the URDF made fixed at zero before the model is
     /// built (the preset's `lock_joints`, or the setting's).
     pub lock_joints: Vec<String>,
+    /// The preset's scene (boxes the tool touches; MuJoCo only).
+    pub scene: Scene,
 }
 
 impl Default for SimSetup {
@@ -51,6 +53,7 @@ impl Default for SimSetup {
             kd: Vec::new(),
             urdf: None,
             lock_joints: Vec::new(),
+            scene: Scene::default(),
         }
     }
 }
@@ -68,6 +71,7 @@ impl SimSetup {
             sim: cfg.sim,
             urdf: cfg.urdf,
             lock_joints: cfg.lock_joints,
+            scene: cfg.scene,
             ..Self::default()
         })
     }

@@ -117,6 +117,11 @@ pub fn marker_array(specs: &[MarkerSpec], stamp: rosrust::Time) -> MarkerArray {
                     m.type_ = Marker::ARROW as i32;
                     m.points = vec![point(&s.points[0]), point(&s.points[1])];
                 }
+                MarkerShape::Cube { quat } => {
+                    m.type_ = Marker::CUBE as i32;
+                    m.pose.position = point(&s.points[0]);
+                    m.pose.orientation = Quaternion { x: quat[0], y: quat[1], z: quat[2], w: quat[3] };
+                }
             }
             m
         })

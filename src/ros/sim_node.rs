@@ -19,6 +19,11 @@
 //!   replacing the force of the parameters;
 //! * draws the external force on `/arrow` (visualization_msgs/MarkerArray,
 //!   frame `world`) at `~display_rate`, and clears it when the force ends.
+//! * on an engine with a force/torque sensor (MuJoCo): publishes
+//!   `/ee_wrench` (geometry_msgs/WrenchStamped, frame `world`, the stamp of
+//!   the state the step led to) every step: the contact wrench at the
+//!   controlled frame's origin; draws its force on `/ee_wrench_arrow` at
+//!   `~display_rate` and the preset's scene boxes on `/scene` (latched).
 //! * serves the external force by dynamic_reconfigure (`dynparam set
 //!   /sim_node ...`): `force_on`, `force_magnitude` (N, up to
 //!   `~max_wrench`), `force_direction_x/y/z` (world); a set acts from that
@@ -98,14 +103,18 @@ use crate::node::clock::StepClock;
 use crate::node::command::JointCommand;
 use crate::node::cycle_stats::CycleStats;
 use crate::node::input::{Refusals, StateBounds, StepGuard};
+use crate::node::markers::{scene_markers, wrench_arrow, MARKER_FRAME};
 use crate::node::sim_setup::{SimSetup, SIM_SETTINGS};
 use crate::node::tcpros::check_joint_state;
 use crate::node::watchdog::Watchdog;
 use crate::sim::{JointImpedance, RobotSource, SimState, Simulator, StepOutcome};
 use crate::Model;
+use nalgebra::Vector3;
+use rosrust_msg::geometry_msgs::{Vector3 as Vector3Msg, Wrench, WrenchStamped};
 use rosrust_msg::rosgraph_msgs::Clock;
 use rosrust_msg::sensor_msgs::JointState;
 use rosrust_msg::std_msgs::String as StringMsg;
+use rosrust_msg::visualization_msgs::MarkerArray;
 
 const NODE: &str = "sim_node";
 
@@ -246,6 +255,67 @@ struct Sim {
     /// Refuses a step beyond the sanity bounds (the state put back).
     guard: StepGuard,
     reported: (u64, u64, u64, u64, bool),
+    /// The force/torque sensor's topics (an engine with one: MuJoCo).
+    contact: Option<ContactDisplay>,
+}
+
+/// An engine with a force/torque sensor at the controlled frame (MuJoCo):
+/// `/ee_wrench` every step, the scene's boxes on `/scene` (latched, once),
+/// the contact force as an arrow on `/ee_wrench_arrow` at `~display_rate`.
+struct ContactDisplay {
+    wrench: rosrust::Publisher<WrenchStamped>,
+    arrow: rosrust::Publisher<MarkerArray>,
+    every: Every,
+    shown: bool,
+    /// Kept so that `/scene` stays advertised (latched).
+    _scene: rosrust::Publisher<MarkerArray>,
+}
+
+impl ContactDisplay {
+    fn new(scene: &crate::sim::Scene, rate: f64) -> Result<Self, String> {
+        let wrench = rosrust::publish("/ee_wrench", 100).map_err(|e| format!("cannot advertise /ee_wrench: {e}"))?;
+        let arrow = rosrust::publish("/ee_wrench_arrow", 10).map_err(|e| format!("cannot advertise /ee_wrench_arrow: {e}"))?;
+        let mut boxes = rosrust::publish::<MarkerArray>("/scene", 1).map_err(|e| format!("cannot advertise /scene: {e}"))?;
+        boxes.set_latching(true);
+        let specs = scene_markers(scene);
+        if !specs.is_empty() {
+            if let Err(e) = boxes.send(marker_array(&specs, rosrust::Time::new())) {
+                rosrust::ros_warn!("{}: cannot publish /scene: {}", NODE, e);
+            }
+        }
+        Ok(Self { wrench, arrow, every: Every::hz(rate), shown: false, _scene: boxes })
+    }
+
+    /// The sensor's reading `w` (force, moment; world) in the step that led
+    /// to the state stamped `stamp`, at the frame's origin `position()`.
+    fn update(&mut self, stamp: rosrust::Time, w: &[f64; 6], position: impl FnOnce() -> Option<Vector3<f64>>) {
+        if self.wrench.subscriber_count() > 0 {
+            let msg = WrenchStamped {
+                header: header(stamp, MARKER_FRAME),
+                wrench: Wrench { force: Vector3Msg { x: w[0], y: w[1], z: w[2] }, torque: Vector3Msg { x: w[3], y: w[4], z: w[5] } },
+            };
+            if let Err(e) = self.wrench.send(msg) {
+                rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /ee_wrench: {}", NODE, e);
+            }
+        }
+        let force = Vector3::new(w[0], w[1], w[2]);
+        let msg = if force.norm() > 0.0 {
+            if !self.every.due() && self.shown {
+                return;
+            }
+            let Some(spec) = position().and_then(|p| wrench_arrow(&p, &force)) else { return };
+            self.shown = true;
+            marker_array(&[spec], stamp)
+        } else if self.shown {
+            self.shown = false;
+            delete_all(stamp)
+        } else {
+            return;
+        };
+        if let Err(e) = self.arrow.send(msg) {
+            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /ee_wrench_arrow: {}", NODE, e);
+        }
+    }
 }
 
 /// What `sim_node`'s `~status` counts.
@@ -284,6 +354,10 @@ impl Sim {
         let force = self.sim.external_force(self.state.t);
         let (sim, model, q) = (&mut self.sim, &self.model, self.state.q.as_slice());
         self.arrow.update(stamp, &force, || sim.frame_position(model, q).ok());
+        if let (Some(c), Some(w)) = (&mut self.contact, self.sim.contact_wrench()) {
+            let (sim, model, q) = (&mut self.sim, &self.model, self.state.q.as_slice());
+            c.update(stamp, &w, || sim.frame_position(model, q).ok());
+        }
     }
 
     /// A force from `/wrench`, if one arrived, or from dynamic_reconfigure.
@@ -628,7 +702,7 @@ fn run() -> Result<(), String> {
     let frame = model.frame_id(&setup.frame).map_err(|e| e.to_string())?;
     // The engine (`~engine`): MuJoCo loads the URDF the model was built from
     // and refuses, naming the robot, one it cannot load.
-    let source = RobotSource { urdf: &urdf, lock_joints: &setup.lock_joints };
+    let source = RobotSource { urdf: &urdf, lock_joints: &setup.lock_joints, scene: &setup.scene };
     let sim = Simulator::with_robot(&model, frame, setup.sim.clone(), source).map_err(|e| e.to_string())?;
     let impedance = setup.impedance(model.nv).map_err(|e| e.to_string())?;
     let clock = StepClock::new(setup.sim.dt).map_err(|e| e.to_string())?;
@@ -654,6 +728,10 @@ fn run() -> Result<(), String> {
     let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| format!("cannot advertise ~status: {e}"))?;
     status.set_latching(true);
 
+    let contact = match sim.contact_wrench() {
+        Some(_) => Some(ContactDisplay::new(&setup.scene, opts.display_rate)?),
+        None => None,
+    };
     let n = model.nv;
     let names = model.joint_names().to_vec();
     let guard = StepGuard::new(opts.bounds, &names);
@@ -678,6 +756,7 @@ fn run() -> Result<(), String> {
         health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
         guard,
         reported: (0, 0, 0, 0, false),
+        contact,
     };
     s.status("started", &opts);
     let result = match opts.mode {

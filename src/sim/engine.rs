@@ -12,6 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::scene::Scene;
 use crate::error::{Error, Result};
 
 /// The engine of the simulator (`sim: { engine: … }`, `--set engine=…`).
@@ -75,11 +76,25 @@ impl std::fmt::Display for Engine {
 }
 
 /// The robot as an engine loads it: the URDF text the controller's model
-/// was built from and the joints locked (made fixed at zero) in it.
+/// was built from, the joints locked (made fixed at zero) in it, and the
+/// scene around it.
 #[derive(Debug, Clone, Copy)]
 pub struct RobotSource<'a> {
     /// The URDF text.
     pub urdf: &'a str,
     /// Movable joints of the URDF made fixed at zero.
     pub lock_joints: &'a [String],
+    /// The boxes the tool touches (empty: no contact); only MuJoCo has
+    /// contact.
+    pub scene: &'a Scene,
+}
+
+/// What the lab engine says of a scene.
+pub fn lab_refuses_scene(scene: &Scene) -> Error {
+    let names: Vec<&str> = scene.boxes.iter().map(|b| b.name.as_str()).collect();
+    Error::Config(format!(
+        "the scene (boxes {}) needs the `mujoco` engine: the `lab` engine has no contact (set `engine=mujoco`, \
+         `sim: {{ engine: mujoco }}`)",
+        names.join(", ")
+    ))
 }

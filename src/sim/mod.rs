@@ -31,9 +31,11 @@ mod impedance;
 mod lab;
 #[cfg(feature = "mujoco")]
 mod mujoco;
+mod scene;
 
-pub use engine::{Engine, RobotSource, MUJOCO_NOT_BUILT};
+pub use engine::{lab_refuses_scene, Engine, RobotSource, MUJOCO_NOT_BUILT};
 pub use impedance::JointImpedance;
+pub use scene::{Scene, SceneBox, DEFAULT_TOOL_RADIUS};
 
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use serde::{Deserialize, Serialize};
@@ -212,6 +214,8 @@ pub struct Simulator {
     actuators: TorqueLimiter,
     refused: u64,
     backend: Backend,
+    /// The contact wrench of the last good step (MuJoCo's sensor).
+    wrench: [f64; 6],
 }
 
 impl Simulator {
@@ -233,7 +237,9 @@ impl Simulator {
     /// `model`.
     pub fn with_robot(model: &Model, frame: FrameId, config: SimConfig, source: RobotSource<'_>) -> Result<Self> {
         config.validate()?;
+        source.scene.validate()?;
         let backend = match config.engine {
+            Engine::Lab if !source.scene.is_empty() => return Err(lab_refuses_scene(source.scene)),
             Engine::Lab => Backend::Lab,
             #[cfg(feature = "mujoco")]
             Engine::Mujoco => Backend::Mujoco(Box::new(mujoco::MujocoEngine::new(model, source, frame, config.dt)?)),
@@ -265,6 +271,7 @@ impl Simulator {
             actuators,
             refused: 0,
             backend,
+            wrench: [0.0; 6],
         })
     }
 
@@ -344,6 +351,19 @@ impl Simulator {
             *o = self.data.g[i] - damping * state.v[i];
         }
         Ok(())
+    }
+
+    /// What the force/torque sensor at the controlled frame read in the
+    /// last step: the contact wrench on the frame's body (and the bodies
+    /// below it) at the frame's origin, force (N) then moment (N·m), world
+    /// axes; zero without contact. `None` on the lab engine, which has no
+    /// contact (and no sensor).
+    pub fn contact_wrench(&self) -> Option<[f64; 6]> {
+        match &self.backend {
+            Backend::Lab => None,
+            #[cfg(feature = "mujoco")]
+            Backend::Mujoco(_) => Some(self.wrench),
+        }
     }
 
     /// The motor torques applied in the last step (after limits).
@@ -431,6 +451,10 @@ impl Simulator {
         state.t += dt;
         self.applied.copy_from(&self.motor);
         self.ddq.copy_from(ddq);
+        #[cfg(feature = "mujoco")]
+        if let Backend::Mujoco(m) = &self.backend {
+            self.wrench = m.contact_wrench();
+        }
         Ok(StepOutcome::Stepped)
     }
 

@@ -46,11 +46,12 @@
 //!   engine refuses it: a refused step (a node goes on) or a diverged run
 //!   (the runner stops), never a jump and never a crash.
 
-use mujoco_rs::mujoco_c::{mjVERSION_HEADER, mj_version, mjtDisableBit, mjtIntegrator};
-use mujoco_rs::prelude::{MjData, MjModel, MjtJoint, MjtObjBase, MjtStage};
+use mujoco_rs::mujoco_c::{mjContact, mjVERSION_HEADER, mj_version, mjtCone, mjtDisableBit, mjtIntegrator};
+use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtGeomBase, MjtJoint, MjtObjBase, MjtStage, SpecItem};
 use nalgebra::Vector3;
 
 use super::engine::RobotSource;
+use super::scene::Scene;
 use crate::algorithms::{forward_kinematics, frame_placement};
 use crate::error::{Error, Result};
 use crate::model::{Data, FrameId, FrameKind, JointKind, Model};
@@ -73,11 +74,23 @@ const DISABLED: i32 = mjtDisableBit::mjDSBL_CONTACT as i32
     | mjtDisableBit::mjDSBL_SPRING as i32
     | mjtDisableBit::mjDSBL_DAMPER as i32;
 
+/// The name of the tool's collision sphere in MuJoCo's model.
+pub(super) const TOOL_GEOM: &str = "tsc_tool";
+
 /// MuJoCo's model and data of the robot, and where the controller's joints
 /// and frame are in them.
 #[derive(Debug, Clone)]
 pub(super) struct MujocoEngine {
     data: MjData<Box<MjModel>>,
+    /// Whether the model has a scene (then contact is on and the sensor
+    /// reads the contact wrench).
+    contact: bool,
+    /// For each body: whether it is the controlled frame's body or below it
+    /// (the contacts the sensor at the frame measures).
+    sensed: Vec<bool>,
+    /// The contact wrench at the controlled frame's origin of the last
+    /// [`MujocoEngine::acceleration`]: force then moment, world axes.
+    wrench: [f64; 6],
     /// `qpos` index of each joint of the controller's model (its order).
     qpos_adr: Vec<usize>,
     /// `qvel` index of each joint of the controller's model.
@@ -109,6 +122,37 @@ fn mujoco_urdf(robot: &urdf_rs::Robot, lock_joints: &[String]) -> Result<String>
         return Err(Error::UrdfParse(format!("the URDF `{}` written back has no <robot> element", robot.name)));
     };
     Ok(format!("{}<mujoco><compiler fusestatic=\"false\"/></mujoco>{}", &xml[..open], &xml[open..]))
+}
+
+/// MuJoCo's model of the URDF text `xml` with the scene's boxes fixed in
+/// the world and the tool's collision sphere on body `link` (MjSpec: the
+/// URDF parsed, the geoms added, then compiled). The boxes have the higher
+/// contact priority, so a contact takes the box's friction; the sphere has
+/// no mass (the URDF's inertias stay the model's). `Err` is MuJoCo's reason.
+fn with_scene(xml: &str, scene: &Scene, link: &str) -> std::result::Result<MjModel, String> {
+    scene.validate().map_err(|e| e.to_string())?;
+    let mut spec = MjSpec::from_xml_string(xml).map_err(|e| e.to_string())?;
+    let world = spec.world_body_mut();
+    for b in &scene.boxes {
+        let q = b.rotation();
+        world
+            .add_geom()
+            .with_name(&b.name)
+            .with_type(MjtGeomBase::mjGEOM_BOX)
+            .with_size([0.5 * b.size[0], 0.5 * b.size[1], 0.5 * b.size[2]])
+            .with_pos(b.pos)
+            .with_quat([q.w, q.i, q.j, q.k])
+            .with_friction([b.friction, 0.005, 0.0001])
+            .with_priority(1);
+    }
+    let body = spec.body_mut(link).ok_or_else(|| format!("MuJoCo has no body `{link}` for the tool"))?;
+    body.add_geom()
+        .with_name(TOOL_GEOM)
+        .with_type(MjtGeomBase::mjGEOM_SPHERE)
+        .with_size([scene.tool_radius, 0.0, 0.0])
+        .with_density(0.0)
+        .with_priority(0);
+    spec.compile().map_err(|e| e.to_string())
 }
 
 /// The URDF link whose origin is frame `frame` of `model`: the link of
@@ -143,13 +187,27 @@ impl MujocoEngine {
         let robot = urdf_rs::read_from_string(source.urdf).map_err(|e| Error::UrdfParse(e.to_string()))?;
         let refuse = |why: String| Error::Config(format!("the mujoco engine cannot use the URDF `{}`: {why}", robot.name));
         let xml = mujoco_urdf(&robot, source.lock_joints)?;
-        let mut m = MjModel::from_xml_string(&xml).map_err(|e| refuse(e.to_string()))?;
+        let link = frame_link(model, &robot, frame)?;
+        let contact = !source.scene.is_empty();
+        let mut m = if contact {
+            with_scene(&xml, source.scene, &link).map_err(refuse)?
+        } else {
+            MjModel::from_xml_string(&xml).map_err(|e| refuse(e.to_string()))?
+        };
         {
             let opt = m.opt_mut();
             opt.timestep = dt;
             opt.integrator = mjtIntegrator::mjINT_EULER as i32;
             opt.gravity = [model.gravity.x, model.gravity.y, model.gravity.z];
-            opt.disableflags |= DISABLED;
+            if contact {
+                // Contact on; each step's solution from scratch (no warm
+                // start from an earlier step: a step depends on its state
+                // alone); |f_t| ≤ μ f_n in every tangential direction.
+                opt.disableflags |= (DISABLED & !(mjtDisableBit::mjDSBL_CONTACT as i32)) | mjtDisableBit::mjDSBL_WARMSTART as i32;
+                opt.cone = mjtCone::mjCONE_ELLIPTIC as i32;
+            } else {
+                opt.disableflags |= DISABLED;
+            }
         }
         m.dof_damping_mut().fill(0.0);
         m.dof_armature_mut().fill(0.0);
@@ -172,8 +230,16 @@ impl MujocoEngine {
             qpos_adr.push(m.jnt_qposadr()[id] as usize);
             dof_adr.push(m.jnt_dofadr()[id] as usize);
         }
-        let link = frame_link(model, &robot, frame)?;
         let body = m.name_to_id(MjtObjBase::mjOBJ_BODY, &link).ok_or_else(|| refuse(format!("MuJoCo has no body `{link}`")))?;
+        let parents = m.body_parentid();
+        let mut sensed = vec![false; parents.len()];
+        for b in 0..parents.len() {
+            let mut a = b;
+            while a != 0 && a != body {
+                a = parents[a] as usize;
+            }
+            sensed[b] = a == body;
+        }
 
         // The moving mass (bodies welded to the world do not count: the
         // controller's model merges them into the universe).
@@ -183,7 +249,7 @@ impl MujocoEngine {
             return Err(refuse(format!("MuJoCo's moving bodies weigh {mass} kg, the controller's model's {ours} kg")));
         }
 
-        let mut engine = Self { data: MjData::new(Box::new(m)), qpos_adr, dof_adr, body };
+        let mut engine = Self { data: MjData::new(Box::new(m)), contact, sensed, wrench: [0.0; 6], qpos_adr, dof_adr, body };
         // The controlled frame where the controller's model has it, at q = 0.
         let q0 = vec![0.0; model.nq];
         let mut data = Data::new(model);
@@ -236,6 +302,56 @@ impl MujocoEngine {
         for (&a, out) in self.dof_adr.iter().zip(ddq.iter_mut()) {
             *out = qacc[a];
         }
+        if self.contact {
+            self.wrench = self.sensed_wrench(&p);
+        }
+    }
+
+    /// The wrench the contacts exert on the controlled frame's body and
+    /// the bodies below it, at the frame's origin `p`: force, then moment
+    /// about `p`, world axes. A contact's force in its frame (normal, then
+    /// two tangents) acts on its second geom's body; its opposite on the
+    /// first's. Allocation-free.
+    fn sensed_wrench(&self, p: &Vector3<f64>) -> [f64; 6] {
+        let d = &self.data;
+        let geom_body = d.model().geom_bodyid();
+        let ffi = d.ffi();
+        let contacts: &[mjContact] = if ffi.ncon > 0 && !ffi.contact.is_null() {
+            // SAFETY: MuJoCo keeps `ncon` contacts at `contact` until the next
+            // forward; `d` is borrowed for the slice's life.
+            unsafe { std::slice::from_raw_parts(ffi.contact, ffi.ncon as usize) }
+        } else {
+            &[]
+        };
+        let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
+        for (i, c) in contacts.iter().enumerate() {
+            let on = |g: i32| usize::try_from(g).ok().and_then(|g| geom_body.get(g)).is_some_and(|&b| self.sensed[b as usize]);
+            let sign = match (on(c.geom[0]), on(c.geom[1])) {
+                (false, true) => 1.0,
+                (true, false) => -1.0,
+                _ => continue,
+            };
+            let Ok(local) = d.try_contact_force(i) else { continue };
+            let rows = |v: &[f64]| {
+                let f = &c.frame;
+                Vector3::new(
+                    f[0] * v[0] + f[3] * v[1] + f[6] * v[2],
+                    f[1] * v[0] + f[4] * v[1] + f[7] * v[2],
+                    f[2] * v[0] + f[5] * v[1] + f[8] * v[2],
+                ) * sign
+            };
+            let f = rows(&local[..3]);
+            force += f;
+            moment += (Vector3::from(c.pos) - p).cross(&f) + rows(&local[3..]);
+        }
+        [force.x, force.y, force.z, moment.x, moment.y, moment.z]
+    }
+
+    /// The contact wrench at the controlled frame's origin of the last
+    /// [`MujocoEngine::acceleration`] (force, moment; world axes; zero with
+    /// no contact).
+    pub(super) fn contact_wrench(&self) -> [f64; 6] {
+        self.wrench
     }
 
     /// The world position of the controlled frame at the last

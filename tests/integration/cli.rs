@@ -512,6 +512,67 @@ fn a_build_without_mujoco_refuses_engine_mujoco_naming_the_feature_and_the_scrip
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+#[cfg(not(feature = "mujoco"))]
+#[test]
+fn a_build_without_mujoco_refuses_the_contact_exercises_naming_the_feature_and_the_script() {
+    for exercise in ["2.4", "2.5", "3.7"] {
+        let dir = tmpdir(&format!("no_mujoco_{exercise}"));
+        let out = bin().args(["run", exercise, "--quiet", "--out"]).arg(&dir).output().unwrap();
+        let err = stderr(&out);
+        assert!(!out.status.success(), "{exercise}: {err}");
+        assert!(err.contains("cargo feature `mujoco`") && err.contains("scripts/install_mujoco.sh"), "{exercise}: {err}");
+        assert!(!dir.exists(), "{exercise}: nothing ran");
+    }
+}
+
+#[test]
+fn run_all_is_the_labs_exercises_without_the_contact_ones() {
+    // The contact exercises run by name; `all` stays the lab's presets.
+    use clap::Parser;
+    use task_space_control::cli::{Cli, Command};
+    let Command::Run(args) = Cli::try_parse_from(["task_space_control", "run", "all"]).unwrap().command else { panic!("not run") };
+    assert_eq!(args.exercise_names(), PRESETS);
+    assert!(!args.exercise_names().iter().any(|e| ["2.4", "2.5", "3.7"].contains(&e.as_str())));
+}
+
+#[cfg(feature = "mujoco")]
+#[test]
+fn run_2_4_writes_the_contact_columns_metrics_and_figure_and_bad_scenes_are_refused() {
+    let dir = tmpdir("contact");
+    ok(&["run", "2.4", "--quiet", "--set", "duration=1.5"], Some(&dir));
+    let log = std::fs::read_to_string(dir.join("2.4/log.csv")).unwrap();
+    let header = log.lines().next().unwrap();
+    assert!(header.ends_with(",tau6,fx_contact,fy_contact,fz_contact,tx_contact,ty_contact,tz_contact"), "{header}");
+    let m = metrics(&dir, "2.4");
+    let fz = m["contact"]["steady_state_force"][2].as_f64().unwrap();
+    assert!(fz > 20.0, "the tool presses on the table: {m}");
+    assert!(dir.join("2.4/contact_force.png").exists());
+    // A run on MuJoCo without a scene has the columns too, all zero.
+    ok(&["run", "2.2", "--quiet", "--set", "engine=mujoco", "--set", "duration=0.2"], Some(&dir.join("free")));
+    let m = metrics(&dir.join("free"), "2.2");
+    assert_eq!((m["contact"]["steps_in_contact"].as_u64(), m["contact"]["max_force"].as_f64()), (Some(0), Some(0.0)), "{m}");
+    // The lab engine refuses a scene by name; a bad box is refused by name;
+    // before anything runs.
+    let out = bin().args(["run", "2.4", "--quiet", "--set", "engine=lab", "--out"]).arg(dir.join("lab")).output().unwrap();
+    let err = stderr(&out);
+    assert!(!out.status.success() && err.contains("boxes table") && err.contains("`lab` engine has no contact"), "{err}");
+    assert!(!dir.join("lab").exists());
+    let preset = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/config/exercises/contact/2.4.yaml")).unwrap();
+    for (bad, needle) in [
+        ("size: [0.4, -0.4, 0.04]", "`size` = [0.4, -0.4, 0.04] must be finite and > 0"),
+        ("size: [0.4, .nan, 0.04]", "`size` = [0.4, NaN, 0.04] must be finite"),
+        ("size: [0.4, .inf, 0.04]", "`size` = [0.4, inf, 0.04] must be finite"),
+    ] {
+        let yaml = dir.join("bad_scene.yaml");
+        std::fs::write(&yaml, preset.replace("size: [0.4, 0.4, 0.04]", bad)).unwrap();
+        let out = bin().args(["run", yaml.to_str().unwrap(), "--quiet", "--out"]).arg(dir.join("bad")).output().unwrap();
+        let err = stderr(&out);
+        assert!(!out.status.success() && err.contains("box `table`") && err.contains(needle), "{bad}: {err}");
+        assert!(!dir.join("bad").exists(), "{bad}: nothing ran");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[cfg(feature = "mujoco")]
 #[test]
 fn run_on_mujoco_writes_the_lab_runs_figures() {

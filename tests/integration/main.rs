@@ -15,6 +15,9 @@
 mod any_arm;
 #[path = "cli.rs"]
 mod cli;
+#[cfg(feature = "mujoco")]
+#[path = "contact.rs"]
+mod contact;
 #[path = "docs_tables.rs"]
 mod docs_tables;
 #[path = "dynamics_identities.rs"]
