@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::experiment::{ExperimentConfig, LAB_Q0};
 use crate::parse::parse_vector;
 use crate::sim::imperfections::IMPERFECTION_SETTINGS;
-use crate::sim::{JointImpedance, SimConfig};
+use crate::sim::{Engine, JointImpedance, Scene, SimConfig};
 
 /// The settings [`SimSetup::set_value`] knows: the simulator's, then a
 /// real arm's imperfections ([`IMPERFECTION_SETTINGS`]).
@@ -25,6 +25,7 @@ pub const SIM_SETTINGS: &[&str] = &[
     "kp",
     "kd",
     "lock_joints",
+    "engine",
     "payload",
     "payload_com",
     "joint_damping",
@@ -57,6 +58,8 @@ pub struct SimSetup {
     /// Movable joints of the URDF made fixed at zero before the model is
     /// built (the preset's `lock_joints`, or the setting's).
     pub lock_joints: Vec<String>,
+    /// The preset's scene (boxes the tool touches; MuJoCo only).
+    pub scene: Scene,
 }
 
 impl Default for SimSetup {
@@ -72,6 +75,7 @@ impl Default for SimSetup {
             kd: Vec::new(),
             urdf: None,
             lock_joints: Vec::new(),
+            scene: Scene::default(),
         }
     }
 }
@@ -89,6 +93,7 @@ impl SimSetup {
             sim: cfg.sim,
             urdf: cfg.urdf,
             lock_joints: cfg.lock_joints,
+            scene: cfg.scene,
             ..Self::default()
         })
     }
@@ -166,6 +171,13 @@ impl SimSetup {
                 sim.set_imperfection(name, value)?;
                 sim.check_imperfections(None)?;
                 self.sim = sim;
+            }
+            // An engine this build does not have is refused here, naming
+            // the cargo feature: the node keeps the lab engine.
+            "engine" => {
+                let engine = Engine::parse(name, value)?;
+                engine.check_built()?;
+                self.sim.engine = engine;
             }
             _ => return Err(Error::Config(format!("unknown setting `{name}` (known: {})", SIM_SETTINGS.join(" ")))),
         }
@@ -253,6 +265,26 @@ mod tests {
         let imp = s.impedance(6).unwrap();
         assert_eq!((imp.kp[5], imp.kd[0]), (400.0, 26.0));
         assert_eq!(SimSetup::default().impedance(6).unwrap(), JointImpedance::zero(6));
+    }
+
+    #[test]
+    fn the_engine_is_a_setting_and_one_this_build_lacks_is_refused_naming_the_feature() {
+        let (s, refused) = SimSetup::from_settings([("exercise", "2.3"), ("engine", "lab")]);
+        assert!(refused.is_empty(), "{refused:?}");
+        assert_eq!(s.sim.engine, Engine::Lab);
+        let (s, refused) = SimSetup::from_settings([("engine", "bullet")]);
+        assert_eq!((s.sim.engine, refused.len()), (Engine::Lab, 1));
+        assert!(refused[0].to_string().contains("`engine` takes lab or mujoco, got `bullet`"), "{}", refused[0]);
+        let (s, refused) = SimSetup::from_settings([("engine", "mujoco")]);
+        if cfg!(feature = "mujoco") {
+            assert!(refused.is_empty(), "{refused:?}");
+            assert_eq!(s.sim.engine, Engine::Mujoco);
+        } else {
+            // Refused, the lab engine kept.
+            assert_eq!((s.sim.engine, refused.len()), (Engine::Lab, 1));
+            let e = refused[0].to_string();
+            assert!(e.contains("cargo feature `mujoco`") && e.contains("scripts/install_mujoco.sh"), "{e}");
+        }
     }
 
     #[test]

@@ -313,7 +313,8 @@ impl SimSettings {
                     out.refused.push(format!("unknown parameter `{name}` refused"));
                 }
             }
-            let forces: Vec<(String, ParamValue)> = request.changes.iter().filter(|(n, _)| FORCE_PARAMS.contains(&n.as_str())).cloned().collect();
+            let forces: Vec<(String, ParamValue)> =
+                request.changes.iter().filter(|(n, _)| FORCE_PARAMS.contains(&n.as_str())).cloned().collect();
             let (force, bad) = self.force.with_changes(&self.specs, &forces);
             out.refused.extend(bad);
             if force != self.force {

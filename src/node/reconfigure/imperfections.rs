@@ -49,7 +49,13 @@ impl ArmImperfections {
             per_joint("joint_damping", "Viscous joint damping (N·m·s/rad)", c.joint_damping.to_string()),
             per_joint("joint_friction", "Coulomb joint friction, smoothed (N·m)", c.joint_friction.to_string()),
             per_joint("armature", "Rotor inertia on M's diagonal (kg·m²)", c.armature.to_string()),
-            ParamSpec::double("noise_q".into(), "Noise on the measured positions, standard deviation (rad)".into(), 0.0, MAX_NOISE.0, c.noise_q),
+            ParamSpec::double(
+                "noise_q".into(),
+                "Noise on the measured positions, standard deviation (rad)".into(),
+                0.0,
+                MAX_NOISE.0,
+                c.noise_q,
+            ),
             ParamSpec::double(
                 "noise_qd".into(),
                 "Noise on the measured velocities, standard deviation (rad/s)".into(),
