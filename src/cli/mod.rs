@@ -58,8 +58,8 @@ pub enum Command {
     ///
     /// Each exercise writes DIR/EXERCISE/log.csv (one row per step),
     /// position.png, velocity.png, tracking_error.png, torques.png,
-    /// joints.png (and euler.png, orientation_error.png for orientation
-    /// exercises) and metrics.json; with more than one exercise, DIR/index.md
+    /// joints.png (and euler.png, orientation_error.png, singularity.png for
+    /// orientation exercises) and metrics.json; with more than one exercise, DIR/index.md
     /// links them all. The summary table goes to stdout; progress to stderr,
     /// drawn as a bar on a terminal and as one line per exercise otherwise.
     Run(RunArgs),

@@ -9,7 +9,9 @@
 //!
 //! [`TorqueLimited`] wraps any controller with torque saturation and a
 //! rate limit ([`limits`]); [`JointLimitMonitor`] counts the states beyond
-//! the URDF's position and velocity limits.
+//! the URDF's position and velocity limits; [`singularity`] measures how
+//! near the task is to a singularity (σ_min, manipulability, the Euler-rate
+//! map's conditioning).
 //!
 //! Every tick the caller updates one [`TaskState`] (pose, twist, J, J̇q̇, M,
 //! h, g of the controlled frame) and passes it with the [`TaskReference`].
@@ -37,6 +39,7 @@ mod laws;
 pub mod limits;
 pub mod linalg;
 mod pd_6d;
+pub mod singularity;
 mod task;
 
 pub use cartesian_id::CartesianId;
@@ -51,6 +54,7 @@ pub use limits::{
     TorqueLimits,
 };
 pub use pd_6d::{OrientationErrorKind, Pd6d};
+pub use singularity::Singularity;
 pub use task::TaskState;
 
 use crate::error::Result;

@@ -71,6 +71,20 @@ pub const LAB_LOG_HEADER: &[&str] = &[
     "tau6",
 ];
 
+/// The columns the runner's log has after the lab's, at the end of each
+/// row: how near the task is to a singularity at the step's start
+/// ([`crate::control::singularity`]): σ_min and √det(J Jᵀ) of the task
+/// Jacobian, σ_min/σ_max of the Euler-rate map at the measured orientation.
+pub const SINGULARITY_COLUMNS: &[&str] = &["sigma_min", "manipulability", "euler_rcond"];
+
+/// The runner's log header (`log.csv`) for an arm with `n_joints` joints:
+/// [`lab_log_header`], then [`SINGULARITY_COLUMNS`].
+pub fn log_header(n_joints: usize) -> Vec<String> {
+    let mut header = lab_log_header(n_joints);
+    header.extend(SINGULARITY_COLUMNS.iter().map(|s| s.to_string()));
+    header
+}
+
 /// The lab log header for an arm with `n_joints` joints:
 /// [`LAB_TASK_COLUMNS`] followed by `q1..qn`, `qd1..qdn`, `tau1..taun`.
 pub fn lab_log_header(n_joints: usize) -> Vec<String> {
@@ -318,6 +332,8 @@ mod tests {
         assert_eq!(lab_log_header(6).join(","), expected);
         assert_eq!(LAB_LOG_HEADER.join(","), expected);
         assert_eq!(lab_log_header(2).len(), LAB_TASK_COLUMNS.len() + 6);
+        // The runner's: the lab's columns first, unchanged, then the new ones.
+        assert_eq!(log_header(6).join(","), format!("{expected},sigma_min,manipulability,euler_rcond"));
     }
 
     #[test]

@@ -8,7 +8,10 @@
 //! `eo_x, eo_y, eo_z`, already an error). Also the maximum |τ| per joint
 //! (columns `tau1..tauN`) and overall, and whether the run diverged; and,
 //! from the run itself ([`LimitMetrics`], the `limits` object), how the law
-//! compares with the arm's torque, position and velocity limits.
+//! compares with the arm's torque, position and velocity limits; and, when
+//! the log has the columns `sigma_min`, `manipulability`, `euler_rcond`
+//! (the runner's do), how near the run came to a singularity
+//! ([`SingularityMetrics`]: each measure's minimum and when).
 //!
 //! Averages are over samples (the runner logs at a fixed step).
 
@@ -110,6 +113,61 @@ pub struct Metrics {
     /// does not say it).
     #[serde(default)]
     pub limits: Option<LimitMetrics>,
+    /// How near the run came to a singularity (None: the log has no
+    /// singularity columns).
+    #[serde(default)]
+    pub singularity: Option<SingularityMetrics>,
+}
+
+/// The lowest value of a measure over a run, and when.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MinimumAt {
+    /// The lowest value (NaN: the column held one).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub min: f64,
+    /// The time of its first occurrence \[s\].
+    #[serde(deserialize_with = "nan_if_null")]
+    pub t: f64,
+    /// The step (row) of its first occurrence.
+    pub step: usize,
+}
+
+/// How near a run came to a singularity, from the log's columns
+/// ([`crate::control::singularity`]): σ_min and the manipulability of the
+/// task Jacobian, and the Euler-rate map's conditioning at the measured
+/// orientation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SingularityMetrics {
+    /// The smallest singular value of the task Jacobian (`sigma_min`).
+    pub sigma_min: MinimumAt,
+    /// √det(J Jᵀ) (`manipulability`).
+    pub manipulability: MinimumAt,
+    /// σ_min/σ_max of the Euler-rate map (`euler_rcond`; 0 at pitch ±π/2).
+    pub euler_rcond: MinimumAt,
+}
+
+/// The minimum of `values` (NaN first if there is one) and its first row.
+fn minimum_at(t: &[f64], values: &[f64]) -> MinimumAt {
+    let mut best = 0;
+    for (i, v) in values.iter().enumerate() {
+        if v.is_nan() {
+            best = i;
+            break;
+        }
+        if *v < values[best] {
+            best = i;
+        }
+    }
+    MinimumAt { min: values.get(best).copied().unwrap_or(f64::NAN), t: t.get(best).copied().unwrap_or(f64::NAN), step: best }
+}
+
+/// [`SingularityMetrics`] of a log with the three columns (None without).
+fn singularity_metrics(log: &LogBuffer, t: &[f64]) -> Option<SingularityMetrics> {
+    Some(SingularityMetrics {
+        sigma_min: minimum_at(t, log.column("sigma_min")?),
+        manipulability: minimum_at(t, log.column("manipulability")?),
+        euler_rcond: minimum_at(t, log.column("euler_rcond")?),
+    })
 }
 
 /// A run against the arm's limits: the torque limits the controller's
@@ -254,6 +312,7 @@ pub fn compute(log: &LogBuffer, config: &MetricsConfig) -> Result<Metrics, Error
         diverged: divergence_reason.is_some(),
         divergence_reason,
         limits: None,
+        singularity: singularity_metrics(log, t),
     })
 }
 
@@ -481,5 +540,37 @@ mod tests {
         let m = compute_default(&log).expect("metrics");
         assert!(m.max_abs_torque.is_empty());
         assert_eq!(m.max_abs_torque_overall, 0.0);
+        assert_eq!(m.singularity, None, "no singularity columns");
+    }
+
+    #[test]
+    fn the_singularity_minima_are_found_with_their_time_and_read_back() {
+        use crate::experiment::log::log_header;
+        let header = log_header(6);
+        let col = |name: &str| header.iter().position(|n| n == name).unwrap();
+        let (s, w, e) = (col("sigma_min"), col("manipulability"), col("euler_rcond"));
+        let mut log = LogBuffer::new(&header).unwrap();
+        let mut row = vec![0.0; header.len()];
+        for i in 0..100 {
+            let t = i as f64 * 1e-2;
+            row[0] = t;
+            // σ_min lowest at t = 0.3 (twice: the first counts), w at 0.7,
+            // the Euler map at the last row.
+            row[s] = if i == 30 || i == 60 { 0.01 } else { 0.5 };
+            row[w] = (t - 0.7).abs() + 0.002;
+            row[e] = 1.0 - t;
+            log.push_row(&row).unwrap();
+        }
+        let m = compute_default(&log).unwrap().singularity.expect("the columns are there");
+        assert_eq!((m.sigma_min.min, m.sigma_min.step, m.sigma_min.t), (0.01, 30, 0.3));
+        assert_eq!(m.manipulability.step, 70);
+        assert!((m.manipulability.min - 0.002).abs() < 1e-12);
+        assert_eq!(m.euler_rcond.step, 99);
+        let json = compute_default(&log).unwrap().to_json_pretty().unwrap();
+        let back = serde_json::from_str::<Metrics>(&json).unwrap().singularity.unwrap();
+        for (a, b) in [(back.sigma_min, m.sigma_min), (back.manipulability, m.manipulability), (back.euler_rcond, m.euler_rcond)] {
+            assert_eq!(a.step, b.step);
+            assert!((a.min - b.min).abs() < 1e-15 && (a.t - b.t).abs() < 1e-15, "{a:?} {b:?}");
+        }
     }
 }

@@ -1,6 +1,8 @@
 //! A run's outputs in `DIR/<exercise>/`: `log.csv`, the PNG plots a person
-//! looks at, `metrics.json`; and for several runs an `index.md` linking
-//! them.
+//! looks at (for the orientation exercises `singularity.png` too: σ_min and
+//! the manipulability of the task Jacobian, the Euler-rate map's
+//! conditioning), `metrics.json`; and for several runs an `index.md`
+//! linking them.
 
 use std::path::{Path, PathBuf};
 
@@ -100,8 +102,26 @@ pub fn write_report(log: &LogBuffer, exercise: &str, title: &str, orientation: b
             "orientation_error.png",
             &mut plots,
         )?;
+        if let Some(fig) = singularity_figure(&format!("{exercise}: singularity"), log, t) {
+            save(fig, "singularity.png", &mut plots)?;
+        }
     }
     Ok(Report { exercise: exercise.to_string(), title: title.to_string(), dir: dir.to_path_buf(), plots, metrics, warning })
+}
+
+/// σ_min and the manipulability of the task Jacobian and the Euler-rate
+/// map's conditioning over the run, one panel each (None: the log has not
+/// the columns).
+fn singularity_figure<'a>(title: &str, log: &'a LogBuffer, t: &'a [f64]) -> Option<Figure<'a>> {
+    let panel = |ylabel: &str, column: &str, style: TraceStyle| -> Option<Panel<'a>> {
+        Some(Panel { ylabel: ylabel.into(), traces: vec![Trace::new(column, log.column(column)?, style)] })
+    };
+    let panels = vec![
+        panel("σ_min of J", "sigma_min", TraceStyle::Actual)?,
+        panel("manipulability", "manipulability", TraceStyle::Other(0))?,
+        panel("Euler-rate map σ_min/σ_max", "euler_rcond", TraceStyle::Other(1))?,
+    ];
+    Some(Figure { title: title.to_string(), xlabel: "time [s]".to_string(), time: t, panels, columns: 1 })
 }
 
 /// One summary line per report (a Markdown table).

@@ -5,7 +5,7 @@
 use nalgebra::Vector3;
 
 use super::config::ExperimentConfig;
-use super::log::{lab_log_header, LogBuffer};
+use super::log::{log_header, LogBuffer};
 use super::metrics::LimitMetrics;
 use super::session::ControlSession;
 use crate::control::{TaskReference, TaskState};
@@ -58,7 +58,7 @@ impl Experiment {
     fn from_session(session: ControlSession) -> Result<Self> {
         let sim = Simulator::new(&session.model, session.task.frame, session.config.sim.clone())?;
         let state = SimState::at_rest(&session.config.q0);
-        let width = lab_log_header(session.model.nv).len();
+        let width = log_header(session.model.nv).len();
         Ok(Self { session, sim, state, unwrapper: Unwrapper::default(), row: vec![0.0; width], diverged: None })
     }
 
@@ -77,9 +77,10 @@ impl Experiment {
         &self.session.task
     }
 
-    /// An empty log with room for the whole run.
+    /// An empty log with room for the whole run, its columns
+    /// [`log_header`]'s: the lab's, then the singularity measures.
     pub fn new_log(&self) -> Result<LogBuffer> {
-        LogBuffer::with_capacity(&lab_log_header(self.session.model.nv), self.session.config.steps() + 1)
+        LogBuffer::with_capacity(&log_header(self.session.model.nv), self.session.config.steps() + 1)
     }
 
     /// The reference at time t.
@@ -189,6 +190,10 @@ impl Experiment {
         row[23..23 + n].copy_from_slice(self.state.q.as_slice());
         row[23 + n..23 + 2 * n].copy_from_slice(self.state.v.as_slice());
         row[23 + 2 * n..23 + 3 * n].copy_from_slice(tau.as_slice());
+        let m = self.session.singularity();
+        row[23 + 3 * n] = m.sigma_min;
+        row[24 + 3 * n] = m.manipulability;
+        row[25 + 3 * n] = m.euler_rcond;
     }
 
     /// Runs to the configured duration, or until the arm diverges (a

@@ -11,12 +11,13 @@
 //! `limits`: off by default, so it only measures τ against the URDF
 //! efforts) and every measured state through a [`JointLimitMonitor`]; a
 //! node reads both for its status ([`ControlSession::torque_limiter`],
-//! [`ControlSession::joint_limits`]).
+//! [`ControlSession::joint_limits`]). Every tick also measures how near the
+//! task is to a singularity ([`ControlSession::singularity`]).
 
 use nalgebra::{DVector, Matrix3, Vector3};
 
 use super::config::ExperimentConfig;
-use crate::control::{Controller, JointLimitMonitor, TaskReference, TaskState, TorqueLimited, TorqueLimiter};
+use crate::control::{Controller, JointLimitMonitor, Singularity, TaskReference, TaskState, TorqueLimited, TorqueLimiter};
 use crate::error::Result;
 use crate::model::Model;
 use crate::trajectory::{OrientationReference, PositionReference, SmoothTarget};
@@ -41,6 +42,7 @@ pub struct ControlSession {
     tau: DVector<f64>,
     last: Option<TaskReference>,
     ticked: bool,
+    singularity: Singularity,
 }
 
 impl ControlSession {
@@ -82,6 +84,7 @@ impl ControlSession {
             tau: DVector::zeros(n),
             last: None,
             ticked: false,
+            singularity: Singularity::default(),
         })
     }
 
@@ -127,12 +130,24 @@ impl ControlSession {
         &self.monitor
     }
 
+    /// How near the task was to a singularity at the last tick: σ_min and
+    /// the manipulability of the task Jacobian (its 3 position rows, or all
+    /// 6 for a law that controls the orientation too) and the Euler-rate
+    /// map's conditioning at the measured orientation
+    /// ([`crate::control::singularity`]). Before the first tick, a regular
+    /// state's ([`Singularity::default`]).
+    pub fn singularity(&self) -> &Singularity {
+        &self.singularity
+    }
+
     /// One tick: state update, reference, torques (returned, after the
     /// limits). Allocation-free.
     pub fn tick(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<&DVector<f64>> {
         self.task.update(&self.model, q, v)?;
         self.monitor.observe(q, v)?;
         self.ticked = true;
+        let rows = if self.config.controller.kind.is_6d() { 6 } else { 3 };
+        self.singularity = Singularity::of(&self.task.J, rows, &self.task.R);
         let r = self.reference(t);
         self.controller.compute(&self.model, &self.task, &r, self.tau.as_mut_slice())?;
         self.last = Some(r);
