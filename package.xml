@@ -18,13 +18,14 @@
   <!-- Message and service definitions: read by rosrust_msg when the nodes
        are built, spoken on the wire at run time. dynamic_reconfigure: the
        nodes' ~set_parameters servers; its Python client and dynparam in
-       the rostests. -->
+       the rostests. diagnostic_msgs: both nodes' /diagnostics. -->
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>visualization_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <depend>dynamic_reconfigure</depend>
+  <depend>diagnostic_msgs</depend>
 
   <!-- The launch files. -->
   <exec_depend>roslaunch</exec_depend>
@@ -53,12 +54,14 @@
   <!-- The rostests (tests/ros): rostest and its unittest runner; rosgraph
        (master API), rospkg and PyYAML (meshes_check.py), rosmaster
        (master_restart_check.py starts its own), rosservice (`dynparam
-       list`). -->
+       list`), rosdiagnostic (diagnostics_check.py reads /diagnostics with
+       it; scripts/rosdiagnostic is its command). -->
   <test_depend>rostest</test_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>rosgraph</test_depend>
   <test_depend>rosmaster</test_depend>
   <test_depend>rosservice</test_depend>
+  <test_depend>rosdiagnostic</test_depend>
   <test_depend>python3-rospkg</test_depend>
   <test_depend>python3-yaml</test_depend>
 

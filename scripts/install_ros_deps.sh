@@ -31,6 +31,8 @@ declare -A debian=(
   # the .msg/.srv files (Debian ships them in this -dev package) and the
   # Python client with dynparam
   [dynamic_reconfigure]="libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure"
+  # /diagnostics: the .msg files and the Python module for rospy
+  [diagnostic_msgs]="ros-diagnostic-msgs python3-diagnostic-msgs"
   [roslaunch]="python3-roslaunch"
   [robot_state_publisher]="ros-robot-state-publisher"
   [joint_state_publisher]="joint-state-publisher"
@@ -47,6 +49,9 @@ declare -A debian=(
   [rosgraph]="python3-rosgraph"
   [rosmaster]="python3-rosmaster"
   [rosservice]="python3-rosservice"
+  # the rosdiagnostic Python module (Debian ships no command for it:
+  # scripts/rosdiagnostic runs it) and the dateutil it imports
+  [rosdiagnostic]="rosdiagnostic python3-dateutil"
   [python3-rospkg]="python3-rospkg"
   [python3-yaml]="python3-yaml"
 )

@@ -151,6 +151,22 @@ impl CycleStats {
         self.max_lateness_ns = self.max_lateness_ns.max(lateness_ns);
     }
 
+    /// Starts a new window: the counts and the latencies kept go back to
+    /// zero (the capacity stays), the states sent and whether the warm-up
+    /// is over are kept, so an answer to a state of the last window is
+    /// still matched.
+    pub fn clear(&mut self) {
+        self.latencies_ns.clear();
+        self.not_kept = 0;
+        self.warmup_steps = 0;
+        self.steps = 0;
+        self.missed_commands = 0;
+        self.late_cycles = 0;
+        self.missed_cycles = 0;
+        self.max_lateness_ns = 0;
+        self.unmatched = 0;
+    }
+
     /// The figures (sorts the kept latencies in place; no allocation).
     pub fn summary(&mut self) -> CycleSummary {
         let lat = &mut self.latencies_ns;
@@ -240,5 +256,21 @@ mod tests {
         st.step_starts(0, 1);
         let s = st.summary();
         assert_eq!((s.late_cycles, s.not_kept, s.latency_max_us), (1, 1, None));
+    }
+
+    #[test]
+    fn a_cleared_window_counts_afresh_and_still_matches_the_states_sent_before() {
+        let mut st = CycleStats::new(1e-3, 8);
+        st.sent(0, 0);
+        st.answered(0, 100_000);
+        st.step_starts(0, 2_000_000);
+        st.sent(1, 1_000_000);
+        st.clear();
+        assert_eq!(st.summary(), CycleStats::new(1e-3, 8).summary());
+        // State 1 went out in the last window; its answer is timed in this one.
+        st.answered(1, 1_300_000);
+        st.step_starts(1, 0);
+        let s = st.summary();
+        assert_eq!((s.steps, s.warmup_steps, s.missed_cycles, s.late_cycles, s.latency_max_us), (1, 0, 0, 0, Some(300.0)));
     }
 }

@@ -25,11 +25,15 @@
 //! * [`sim_setup`] — what the simulator node starts from
 //!   ([`sim_setup::SimSetup`]).
 //! * [`watchdog`] — the watchdogs on the nodes' input streams.
-//! * [`cycle_stats`] — the simulator node's loop timing for the speed bench.
+//! * [`cycle_stats`] — the simulator node's loop timing for the speed bench
+//!   (and, per window, for its diagnostics).
+//! * [`diagnostics`] — the nodes' `/diagnostics` statuses, one per concern,
+//!   and their thresholds.
 
 pub mod clock;
 pub mod command;
 pub mod cycle_stats;
+pub mod diagnostics;
 pub mod endpoint;
 pub mod input;
 pub mod markers;

@@ -41,6 +41,11 @@ impl StaleWatch {
         gone
     }
 
+    /// The timeout (s).
+    pub fn timeout(&self) -> f64 {
+        self.timeout
+    }
+
     /// Whether the states are stale.
     pub fn is_stale(&self) -> bool {
         self.stale
@@ -76,6 +81,11 @@ impl Watchdog {
     pub fn is_fresh(&self, now: f64) -> bool {
         self.last.is_some_and(|t| now - t <= self.timeout)
     }
+
+    /// Seconds since the last command at `now` (None before one).
+    pub fn age(&self, now: f64) -> Option<f64> {
+        self.last.map(|t| now - t)
+    }
 }
 
 #[cfg(test)]
@@ -107,4 +117,6 @@ fn the_watchdog_is_fresh_only_within_its_timeout() {
     assert!(w.is_fresh(1.05));
     assert!(w.is_fresh(1.09));
     assert!(!w.is_fresh(1.2));
+    assert_eq!(w.age(1.25), Some(0.25));
+    assert_eq!(Watchdog::new(0.1).age(1.0), None);
 }

@@ -112,6 +112,7 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use super::diagnostics::{thresholds, ControllerDiagnostics};
 use super::reconfigure::{settings_part, ControllerSettings};
 use super::target_handle::TargetHandleServer;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
@@ -119,6 +120,7 @@ use super::*;
 use crate::control::Controller;
 use crate::experiment::{ControlSession, Experiment, ExperimentConfig};
 use crate::node::clock::StepClock;
+use crate::node::diagnostics::{Thresholds, Watch};
 use crate::node::endpoint::{ControlEndpoint, Tick};
 use crate::node::input::{Refusals, StateBounds, StepGuard};
 use crate::node::markers::{ee_markers, MARKER_FRAME};
@@ -314,17 +316,19 @@ fn handle_target(msg: &PoseStamped, session: &mut ControlSession, t: f64, durati
 }
 
 /// The input checks of the node's own options: the sanity bounds of
-/// states and `~max_wrench` (bad values refused by name, defaults kept).
-fn input_bounds(params: &Params, out: &mut Outputs) -> (StateBounds, f64) {
+/// states and `~max_wrench`; and the diagnostics' thresholds (bad values
+/// refused by name, defaults kept).
+fn input_bounds(params: &Params, out: &mut Outputs) -> (StateBounds, f64, Thresholds) {
     let mut refused = Vec::new();
     let d = StateBounds::DEFAULT;
     let p = positive_option(params, "max_joint_position", d.max_joint_position, NODE, &mut refused);
     let v = positive_option(params, "max_joint_velocity", d.max_joint_velocity, NODE, &mut refused);
     let w = positive_option(params, "max_wrench", DEFAULT_MAX_WRENCH, NODE, &mut refused);
+    let t = thresholds(params, NODE, &mut refused);
     for r in &refused {
         out.health.param_refused(r);
     }
-    (StateBounds::new(p, v).unwrap_or(d), w)
+    (StateBounds::new(p, v).unwrap_or(d), w, t)
 }
 
 /// Answers `/joint_states` with `/command`.
@@ -334,7 +338,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let (mut reconf, config) = Reconfigurer::start(&model, locked, 0.1, &mut out)?;
     let period = option_f64(&reconf.params, "poll_period", 0.1, NODE);
     reconf.every = Every::hz(1.0 / period.max(1e-3));
-    let (bounds, _) = input_bounds(&reconf.params, &mut out);
+    let (bounds, _, thresholds) = input_bounds(&reconf.params, &mut out);
     let mut refused = Vec::new();
     let timeout = positive_option(&reconf.params, "state_timeout", DEFAULT_STATE_TIMEOUT, NODE, &mut refused);
     for r in &refused {
@@ -344,6 +348,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let session = law.session(model, config).map_err(|e| e.to_string())?;
     let mut ep = ControlEndpoint::new(session).map_err(|e| e.to_string())?;
     ep.set_bounds(bounds);
+    let mut diag = ControllerDiagnostics::new(&ep.session, thresholds, false)?;
     let names = ep.session.model.joint_names().to_vec();
     rosrust::ros_info!(
         "{}: running {} (exercise {}), state timeout {} s",
@@ -365,6 +370,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
 
     while rosrust::is_ok() {
         if let Some(msg) = states.recv(spin, block) {
+            let read = Instant::now();
             let stamp = msg.header.stamp;
             match ep.on_state(nanos(&stamp), &msg.name, &msg.position, &msg.velocity) {
                 Ok(tick) => {
@@ -372,6 +378,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
                     if let Err(e) = out.command.send(Exact(cmd)) {
                         rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /command: {}", NODE, e);
                     }
+                    let sent = Instant::now();
                     if watch.fed(origin.elapsed().as_secs_f64()) {
                         out.health.stale = false;
                         out.health.resumed += 1;
@@ -379,6 +386,8 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
                         out.status("resumed", ep.time(), &ep.session, "");
                     }
                     if tick == Tick::New {
+                        diag.answered(&ep.session, nanos(&stamp), read, sent);
+                        diag.ticked(&ep.session);
                         out.after_tick(&ep.session, stamp);
                     }
                 }
@@ -422,6 +431,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             reconf.live.settle(&ep.session.config);
         }
         out.health_if_changed(ep.time(), &ep.session);
+        out.health.diagnostics(&mut diag, &ep.session, Watch::of_states(&watch, origin.elapsed().as_secs_f64()));
     }
     Ok(())
 }
@@ -444,11 +454,12 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     };
     let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", 0.0, NODE).max(0.0) };
     let steps = option_count(&params, "steps", NODE);
-    let (bounds, max_wrench) = input_bounds(&params, &mut out);
+    let (bounds, max_wrench, thresholds) = input_bounds(&params, &mut out);
     let mut exp = law.experiment(model, config).map_err(|e| e.to_string())?;
     let clock = StepClock::new(exp.sim.config.dt).map_err(|e| e.to_string())?;
     let names = exp.model().joint_names().to_vec();
     let mut guard = StepGuard::new(bounds, &names);
+    let mut diag = ControllerDiagnostics::new(&exp.session, thresholds, true)?;
     rosrust::ros_info!(
         "{}: simulating in-process ({}), running {} (exercise {})",
         NODE,
@@ -516,15 +527,19 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             reconf.live.settle(&exp.session.config);
         }
         out.health_if_changed(t, &exp.session);
+        out.health.diagnostics(&mut diag, &exp.session, Watch::NotUsed);
         // A bad step never ends the simulation: one that would give a
         // non-finite state (the simulator) or a state beyond the sanity
         // bounds (here), or whose state the controller refuses, is refused,
         // q and q̇ kept, the clock moved on by dt, and reported.
         guard.before(&exp.state);
+        let step_start = Instant::now();
+        let late = rtf > 0.0 && step_start.saturating_duration_since(started + secs(t / rtf)) > secs(exp.sim.config.dt / rtf);
         let refused = match exp.try_advance() {
             Ok(outcome) => guard.after(&outcome, &mut exp.state),
             Err(e) => Some(format!("the controller refused the state: {e}")),
         };
+        diag.stepped(step_start.elapsed(), late);
         if let Some(why) = refused {
             let msg = format!("step {k} (t = {t:.3} s) refused, the state kept: {why}");
             rosrust::ros_warn_throttle!(1.0, "{}: {}", NODE, msg);
@@ -532,6 +547,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             out.health.last_refused_step = Some(msg);
         }
         out.after_tick(&exp.session, stamp);
+        diag.ticked(&exp.session);
         k += 1;
         if rtf > 0.0 {
             sleep_until(started + secs(exp.state.t / rtf));

@@ -1,7 +1,8 @@
 //! The ROS 1 nodes as a library (feature `ros`, on rosrust): the
 //! simulator node ([`sim_node`]), the controller node ([`controller_node`],
 //! which also runs a law of the caller's own, [`controller_node::run_with`]),
-//! the nodes' own TCPROS lane ([`tcpros`]), and what they share (below):
+//! the nodes' own TCPROS lane ([`tcpros`]), their `/diagnostics`
+//! ([`diagnostics`]), and what they share (below):
 //! message conversion, private parameters as text settings, the robot
 //! from `/robot_description`, the display clock, the force arrow. Only ROS
 //! plumbing lives here; the logic is in the rest of the library
@@ -17,6 +18,7 @@
 //! ```
 
 pub mod controller_node;
+pub mod diagnostics;
 pub mod reconfigure;
 pub mod sim_node;
 pub mod target_handle;

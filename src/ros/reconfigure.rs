@@ -151,9 +151,14 @@ impl Server {
 }
 
 /// The settings part of the private parameters: every one but `options`
-/// (the node's own).
+/// (the node's own) and the diagnostics' thresholds
+/// ([`crate::node::diagnostics::THRESHOLDS`]).
 pub fn settings_part(params: &BTreeMap<String, ParamRead>, options: &[&str]) -> BTreeMap<String, ParamRead> {
-    params.iter().filter(|(k, _)| !options.contains(&k.as_str())).map(|(k, v)| (k.clone(), v.clone())).collect()
+    params
+        .iter()
+        .filter(|(k, _)| !options.contains(&k.as_str()) && !crate::node::diagnostics::is_threshold(k))
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect()
 }
 
 /// `controller_node`'s live settings: its private parameters and its

@@ -85,12 +85,14 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use super::diagnostics::{thresholds, SimDiagnostics, SimRefusals};
 use super::reconfigure::ForceSettings;
 use super::tcpros::{DirectPublisher, DirectSubscriber};
 use super::*;
 use crate::node::clock::StepClock;
 use crate::node::command::JointCommand;
 use crate::node::cycle_stats::CycleStats;
+use crate::node::diagnostics::{is_threshold, Watch};
 use crate::node::input::{Refusals, StateBounds, StepGuard};
 use crate::node::sim_setup::{SimSetup, SIM_SETTINGS};
 use crate::node::tcpros::check_joint_state;
@@ -236,6 +238,7 @@ struct Sim {
     /// Refuses a step beyond the sanity bounds (the state put back).
     guard: StepGuard,
     reported: (u64, u64, u64, u64, bool),
+    diag: SimDiagnostics,
 }
 
 /// What `sim_node`'s `~status` counts.
@@ -262,6 +265,7 @@ impl Sim {
             let at = b.ns(Instant::now());
             b.stats.sent(self.step, at);
         }
+        self.diag.sent(self.step);
         if let Err(e) = self.joint_states.send(Exact(msg)) {
             rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /joint_states: {}", NODE, e);
         }
@@ -392,20 +396,33 @@ impl Sim {
 
     /// The bench: a command stamped `stamp` (taken) arrived at `at`.
     fn answered(&mut self, stamp: &rosrust::Time, at: Instant) {
+        let Some(k) = self.clock.step_of_stamp(nanos(stamp)) else { return };
+        self.diag.answered(k, at);
         if let Some(b) = &mut self.bench {
-            if let Some(k) = self.clock.step_of_stamp(nanos(stamp)) {
-                let at = b.ns(at);
-                b.stats.answered(k, at);
-            }
+            let at = b.ns(at);
+            b.stats.answered(k, at);
         }
     }
 
     /// The bench: the step from the current state starts, `lateness` after
     /// its deadline.
     fn step_starts(&mut self, lateness: Duration) {
+        self.diag.step_starts(self.step, lateness);
         if let Some(b) = &mut self.bench {
             b.stats.step_starts(self.step, u64::try_from(lateness.as_nanos()).unwrap_or(u64::MAX));
         }
+    }
+
+    /// `/diagnostics` when due, the watchdog in the state `watch`.
+    fn diagnostics(&mut self, watch: Watch) {
+        let h = &self.health;
+        let refusals = SimRefusals {
+            commands: &h.commands,
+            inputs: &h.inputs,
+            steps: (h.refused_steps, h.last_refused_step.as_deref()),
+            params: &h.params_refused,
+        };
+        self.diag.publish_if_due(&self.sim, &self.names, refusals, watch);
     }
 
     fn commanded_torque(&mut self) {
@@ -426,6 +443,7 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
             );
             said = true;
         }
+        s.diagnostics(Watch::Lockstep { waiting: 0.0, resend_timeout: opts.resend_timeout.as_secs_f64(), starting: true });
         std::thread::sleep(Duration::from_millis(10));
     }
     rosrust::ros_info!("{}: lockstep run started", NODE);
@@ -435,11 +453,13 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
         s.take_wrench();
         s.publish();
         s.status_if_changed(opts);
+        s.diagnostics(Watch::Lockstep { waiting: 0.0, resend_timeout: opts.resend_timeout.as_secs_f64(), starting: false });
         if opts.steps.is_some_and(|n| s.step >= n) {
             break;
         }
         let stamp = s.clock.stamp_nanos(s.step);
         let mut sent = Instant::now();
+        let first_sent = sent;
         let answered = loop {
             if !rosrust::is_ok() {
                 break false;
@@ -454,6 +474,8 @@ fn lockstep(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
                     }
                 }
                 None => {
+                    let waiting = first_sent.elapsed().as_secs_f64();
+                    s.diagnostics(Watch::Lockstep { waiting, resend_timeout: opts.resend_timeout.as_secs_f64(), starting: false });
                     if sent.elapsed() >= opts.resend_timeout {
                         rosrust::ros_warn_throttle!(
                             2.0,
@@ -539,6 +561,8 @@ fn realtime(s: &mut Sim, opts: &Options, commands: &mut Commands) -> Result<Dura
         s.advance()?;
         s.publish();
         s.status_if_changed(opts);
+        let age = watchdog.age(origin.elapsed().as_secs_f64());
+        s.diagnostics(Watch::Commands { age, timeout: opts.watchdog_timeout, holding });
         deadline = start + period.mul_f64((s.step - base_step) as f64);
         let now = Instant::now();
         if now > deadline + period * 50 {
@@ -575,9 +599,13 @@ fn run() -> Result<(), String> {
     let params = private_params()?;
     let mut params_refused = Vec::new();
     for (name, value) in &params {
-        if !SIM_SETTINGS.contains(&name.as_str()) && !NODE_OPTIONS.contains(&name.as_str()) {
-            let msg =
-                format!("unknown parameter `{name}` ({value:?}) refused (known: {} {})", SIM_SETTINGS.join(" "), NODE_OPTIONS.join(" "));
+        if !SIM_SETTINGS.contains(&name.as_str()) && !NODE_OPTIONS.contains(&name.as_str()) && !is_threshold(name) {
+            let msg = format!(
+                "unknown parameter `{name}` ({value:?}) refused (known: {} {} {})",
+                SIM_SETTINGS.join(" "),
+                NODE_OPTIONS.join(" "),
+                threshold_names()
+            );
             rosrust::ros_err!("{}: {}", NODE, msg);
             params_refused.push(msg);
         }
@@ -608,6 +636,7 @@ fn run() -> Result<(), String> {
         rosrust::ros_err!("{}: {}", NODE, e);
     }
     let opts = read_options(&params, setup.sim.dt, &mut params_refused);
+    let diag = SimDiagnostics::new(&model.name, thresholds(&params, NODE, &mut params_refused), setup.sim.dt)?;
     // The arm's actuators saturate by default in realtime mode (a real
     // arm's), not in lockstep (the lab's runs, equal to the offline runner).
     if opts.mode == Mode::Realtime && !params.contains_key("torque_limits") {
@@ -665,6 +694,7 @@ fn run() -> Result<(), String> {
         health: SimHealth { params_refused, holding: opts.mode == Mode::Realtime, ..Default::default() },
         guard,
         reported: (0, 0, 0, 0, false),
+        diag,
     };
     s.status("started", &opts);
     let result = match opts.mode {
@@ -700,6 +730,11 @@ fn run() -> Result<(), String> {
         std::thread::sleep(Duration::from_millis(300));
     }
     result
+}
+
+/// The diagnostics' threshold parameters, space separated.
+fn threshold_names() -> String {
+    crate::node::diagnostics::THRESHOLDS.iter().map(|t| t.name).collect::<Vec<_>>().join(" ")
 }
 
 /// Entries of the current state that are not finite (0 by construction:

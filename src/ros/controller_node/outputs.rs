@@ -2,6 +2,7 @@
 //! topics, `/ee_ref`, `~status`) and the health it reports in `~status`.
 
 use super::*;
+use crate::ros::diagnostics::ControllerRefusals;
 
 /// What `~status` reports besides the event: refused inputs and params,
 /// the watchdog, the limits.
@@ -10,6 +11,8 @@ pub(super) struct Health {
     pub(super) states: Refusals,
     pub(super) inputs: Refusals,
     pub(super) params_refused: Vec<String>,
+    /// Parameters refused since the start (`params_refused` keeps 20).
+    pub(super) params_refused_total: u64,
     pub(super) stale: bool,
     pub(super) stale_periods: u64,
     pub(super) resumed: u64,
@@ -25,6 +28,23 @@ impl Health {
             self.params_refused.remove(0);
         }
         self.params_refused.push(msg.to_string());
+        self.params_refused_total += 1;
+    }
+
+    /// `/diagnostics` when due: the session's and these counts.
+    pub(super) fn diagnostics(&self, diag: &mut ControllerDiagnostics, session: &ControlSession, watch: Watch) {
+        let Some(window) = diag.due() else { return };
+        let steps = Refusals { total: self.refused_steps, last: self.last_refused_step.clone(), ..Default::default() };
+        let mut sources = vec![("states refused", &self.states), ("inputs refused", &self.inputs)];
+        if diag.in_process() {
+            sources.push(("steps refused", &steps));
+        }
+        let refusals = ControllerRefusals {
+            sources: &sources,
+            params: self.params_refused_total,
+            last_param: self.params_refused.last().map(String::as_str),
+        };
+        diag.publish(window, session, refusals, watch);
     }
 
     pub(super) fn json(&self, session: &ControlSession) -> serde_json::Value {
