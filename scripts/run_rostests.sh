@@ -23,7 +23,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 # Checks of the 1 kHz rate, of missed commands, of delays in wall-clock
 # time: these run alone.
-alone=(realtime watchdog master_restart sim_restart sim_refuses_steps bad_inputs)
+alone=(realtime watchdog master_restart sim_restart sim_refuses_steps bad_inputs diagnostics)
 
 tests=()
 if [ "$#" -gt 0 ]; then

@@ -205,7 +205,8 @@ mod tests {
     #[test]
     fn the_euler_rate_map_is_conditioned_one_at_pitch_zero_and_zero_at_a_right_angle() {
         // Against the SVD of T_ω itself, at several angles.
-        for rpy in [[0.0, 0.0, 0.0], [0.3, 0.4, -1.2], [-2.0, -1.0, 2.5], [0.8, 1.5, 0.1], [0.8, 1.5707, 0.0], [0.1, -1.57, 3.0]] {
+        let near = std::f64::consts::FRAC_PI_2 - 1e-3;
+        for rpy in [[0.0, 0.0, 0.0], [0.3, 0.4, -1.2], [-2.0, -1.0, 2.5], [0.8, 1.5, 0.1], [0.8, near, -0.7], [0.1, -near, 3.0]] {
             let rpy = Vector3::from(rpy);
             let s = t_omega(&rpy).svd(false, false).singular_values;
             let (lo, hi) = (s.min(), s.max());

@@ -499,6 +499,8 @@ pub struct Diagnostics {
     torque: Option<TorqueLimitStats>,
     joints: Option<JointLimitStats>,
     refusals_total: u64,
+    /// Each source's total at the last report, the parameters' last.
+    refusal_totals: Vec<u64>,
     last_refusal: Option<f64>,
     singularity: SingularityWindow,
 }
@@ -517,7 +519,15 @@ struct SingularityWindow {
 impl Diagnostics {
     /// Diagnostics with `thresholds`, nothing counted yet.
     pub fn new(thresholds: Thresholds) -> Self {
-        Self { thresholds, torque: None, joints: None, refusals_total: 0, last_refusal: None, singularity: SingularityWindow::default() }
+        Self {
+            thresholds,
+            torque: None,
+            joints: None,
+            refusals_total: 0,
+            refusal_totals: Vec::new(),
+            last_refusal: None,
+            singularity: SingularityWindow::default(),
+        }
     }
 
     /// The loop's window (`latency` says what the latency measures).
@@ -647,15 +657,30 @@ impl Diagnostics {
         let total = sources.iter().map(|(_, r)| r.total).sum::<u64>() + params;
         let in_window = total.saturating_sub(self.refusals_total);
         self.refusals_total = total;
+        // What the window refused, by source, and a message of one of them.
+        let totals: Vec<u64> = sources.iter().map(|(_, r)| r.total).chain([params]).collect();
+        let mut what = Vec::new();
+        let mut last = None;
+        for (i, now_total) in totals.iter().enumerate() {
+            let n = now_total.saturating_sub(self.refusal_totals.get(i).copied().unwrap_or(0));
+            if n > 0 {
+                let (label, message) = match sources.get(i) {
+                    Some((label, r)) => (*label, r.last.as_deref()),
+                    None => ("params refused", last_param),
+                };
+                what.push(format!("{label} {n}"));
+                last = message.or(last);
+            }
+        }
+        self.refusal_totals = totals;
         if in_window > 0 {
             self.last_refusal = Some(now);
         }
         let held = self.last_refusal.is_some_and(|t| now - t < th.refusal_hold);
         let mut st = Status::new(REFUSALS);
         st.level = if in_window > 0 || held { Level::Warn } else { Level::Ok };
-        let last = sources.iter().filter_map(|(_, r)| r.last.as_deref()).chain(last_param).last();
         st.message = if in_window > 0 {
-            format!("{in_window} refused in the window; last: {}", last.unwrap_or("?"))
+            format!("{in_window} refused in the window ({}); last: {}", what.join(", "), last.unwrap_or("?"))
         } else if held {
             format!("{total} refused, the last {} s ago", num(now - self.last_refusal.unwrap_or(now)))
         } else if total > 0 {

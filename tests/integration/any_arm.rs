@@ -275,7 +275,7 @@ fn a_preset_names_its_urdf_relative_to_itself() {
     let out = bin().args(["run", yaml.to_str().unwrap(), "--quiet", "--out"]).arg(dir.join("out")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(dir.join("out/mine/log.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().ends_with(",tau7"));
+    assert!(csv.lines().next().unwrap().ends_with(",tau7,sigma_min,manipulability,euler_rcond"));
     // An unset variable in `urdf:` and an unknown locked joint are named.
     std::fs::write(&yaml, "exercise: mine\ncontroller: { kind: cartesian_id }\nurdf: ${TSC_NO_SUCH_VAR}/a.urdf\n").unwrap();
     let e = ExperimentConfig::preset(yaml.to_str().unwrap()).unwrap_err().to_string();

@@ -256,19 +256,22 @@ fn run_writes_log_plots_metrics_and_index() {
     let header = log.lines().next().unwrap();
     assert_eq!(
         header,
-        "t,x,y,z,x_des,y_des,z_des,vx,vy,vz,vx_des,vy_des,vz_des,roll,pitch,yaw,roll_des,pitch_des,yaw_des,roll_unwrapped,eo_x,eo_y,eo_z,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6"
+        "t,x,y,z,x_des,y_des,z_des,vx,vy,vz,vx_des,vy_des,vz_des,roll,pitch,yaw,roll_des,pitch_des,yaw_des,roll_unwrapped,eo_x,eo_y,eo_z,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,tau1,tau2,tau3,tau4,tau5,tau6,sigma_min,manipulability,euler_rcond"
     );
     assert_eq!(log.lines().count(), 1 + 300, "one row per step");
     for f in ["position.png", "velocity.png", "tracking_error.png", "torques.png", "joints.png", "metrics.json"] {
         assert!(dir.join("1.6").join(f).is_file(), "1.6/{f}");
     }
-    for f in ["euler.png", "orientation_error.png"] {
+    for f in ["euler.png", "orientation_error.png", "singularity.png"] {
         assert!(dir.join("3.1").join(f).is_file(), "3.1/{f}");
         assert!(!dir.join("1.6").join(f).exists(), "position-only 1.6 has no {f}");
     }
     let m = metrics(&dir, "3.1");
     assert_eq!(m["diverged"], false);
     assert_eq!(m["steps"], 300);
+    // The lab's q0 has the wrist singular: the 6D task's σ_min is 0 at t = 0.
+    assert_eq!((m["singularity"]["sigma_min"]["min"].as_f64(), m["singularity"]["sigma_min"]["step"].as_u64()), (Some(0.0), Some(0)));
+    assert!(m["singularity"]["manipulability"]["min"].as_f64().is_some_and(|w| w < 1e-9));
     let index = std::fs::read_to_string(dir.join("index.md")).unwrap();
     assert!(index.contains("1.6/position.png") && index.contains("3.1/euler.png"));
     let _ = std::fs::remove_dir_all(&dir);

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use task_space_control::experiment::settings::SETTINGS;
 use task_space_control::experiment::{ExperimentConfig, PRESETS};
+use task_space_control::node::diagnostics::THRESHOLDS;
 use task_space_control::node::reconfigure::{ControllerParams, ExternalForce, ParamSpec, ParamType, ParamValue};
 
 const BEGIN: &str = "<!-- generated: ";
@@ -24,7 +25,7 @@ const ANY_JOINT: &str = "<joint>";
 const DEFAULT_MAX_WRENCH: f64 = 500.0;
 
 /// Every generated table, by name, in the order the docs show them.
-const TABLES: &[&str] = &["exercises", "settings", "controller_params", "sim_params"];
+const TABLES: &[&str] = &["exercises", "settings", "controller_params", "sim_params", "diagnostics_thresholds"];
 
 fn render(name: &str) -> String {
     match name {
@@ -35,6 +36,7 @@ fn render(name: &str) -> String {
             params(ControllerParams::new(&[ANY_JOINT.to_string()], &preset).specs())
         }
         "sim_params" => params(&ExternalForce::specs(&ExternalForce::from_force([0.0; 3]), DEFAULT_MAX_WRENCH)),
+        "diagnostics_thresholds" => thresholds(),
         _ => unreachable!("no table `{name}`"),
     }
 }
@@ -89,6 +91,16 @@ fn number(x: f64) -> String {
     } else {
         format!("{x}")
     }
+}
+
+/// The diagnostics' parameters: name, node, default with its unit, what.
+fn thresholds() -> String {
+    let mut out = String::from("| param | node | default | what |\n|---|---|---|---|\n");
+    for t in THRESHOLDS {
+        let default = if t.unit.is_empty() { number(t.default) } else { format!("{} {}", number(t.default), t.unit) };
+        writeln!(out, "| {} | {} | {} | {} |", code(&format!("~{}", t.name)), t.nodes, default, cell(t.what)).unwrap();
+    }
+    out
 }
 
 /// dynamic_reconfigure parameters: name, type, range or choices, what.

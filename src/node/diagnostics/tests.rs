@@ -127,7 +127,7 @@ fn refusals_warn_in_their_window_and_for_the_hold_after_it() {
     states.record("non_finite", "joint state `position` of `a` is NaN");
     let s = d.refusals_status(1.0, &[("states refused", &states), ("inputs refused", &inputs)], 0, None);
     assert_eq!((s.level, s.value("states refused: non_finite"), s.value("in the window")), (Level::Warn, Some("1"), Some("1")));
-    assert!(s.message.contains("is NaN"), "{}", s.message);
+    assert!(s.message.contains("(states refused 1); last: joint state `position` of `a` is NaN"), "{}", s.message);
     // refusal_hold 10 s: still WARN 9.999 s after, OK at 10 s.
     let level = |d: &mut Diagnostics, now| d.refusals_status(now, &[("states refused", &states)], 0, None).level;
     assert_eq!(level(&mut d, 10.999), Level::Warn);
@@ -135,9 +135,14 @@ fn refusals_warn_in_their_window_and_for_the_hold_after_it() {
     // A parameter refused counts too; with a hold of 0, only its window warns.
     let mut d = Diagnostics::new(Thresholds { refusal_hold: 0.0, ..Thresholds::default() });
     assert_eq!(d.refusals_status(0.0, &[], 0, None).level, Level::Ok);
-    let s = d.refusals_status(1.0, &[], 1, Some("`kx` = `nan` refused"));
+    let s = d.refusals_status(1.0, &[("states refused", &states)], 1, Some("`kx` = `nan` refused"));
     assert_eq!((s.level, s.value("last param refused")), (Level::Warn, Some("`kx` = `nan` refused")));
-    assert_eq!(d.refusals_status(2.0, &[], 1, Some("`kx` = `nan` refused")).level, Level::Ok);
+    assert!(s.message.contains("(states refused 1, params refused 1)"), "{}", s.message);
+    // The window's message is the source that refused in it, not an older one.
+    states.record("empty_message", "joint state has no names and no values");
+    let s = d.refusals_status(1.5, &[("states refused", &states)], 1, Some("`kx` = `nan` refused"));
+    assert!(s.message.ends_with("(states refused 1); last: joint state has no names and no values"), "{}", s.message);
+    assert_eq!(d.refusals_status(2.0, &[("states refused", &states)], 1, Some("`kx` = `nan` refused")).level, Level::Ok);
 }
 
 #[test]
