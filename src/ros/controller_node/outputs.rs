@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::ros::diagnostics::ControllerRefusals;
+use crate::ros::tcpros::{Publisher, Transport};
 
 /// What `~status` reports besides the event: refused inputs and params,
 /// the watchdog, the limits.
@@ -75,7 +76,9 @@ impl Health {
 
 /// Publishers of what the controller shows.
 pub(super) struct Outputs {
-    pub(super) command: DirectPublisher<Exact<JointState>>,
+    pub(super) command: Publisher<Exact<JointState>>,
+    /// `~lanes`: how the node's hot topics travel.
+    pub(super) transport: Transport,
     pub(super) tracking: rosrust::Publisher<Exact<Vector3Stamped>>,
     pub(super) orientation: rosrust::Publisher<Exact<Vector3Stamped>>,
     pub(super) ee_ref: rosrust::Publisher<MarkerArray>,
@@ -96,8 +99,10 @@ impl Outputs {
         let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| adv(e, "~status"))?;
         status.set_latching(true);
         let every = option_f64(params, "error_every", 10.0, NODE);
+        let transport = option_transport(params, NODE);
         Ok(Self {
-            command: DirectPublisher::new("/command", 100)?,
+            command: Publisher::new("/command", 100, transport)?,
+            transport,
             tracking: rosrust::publish("/tracking_error", 1000).map_err(|e| adv(e, "/tracking_error"))?,
             orientation: rosrust::publish("/orientation_error", 1000).map_err(|e| adv(e, "/orientation_error"))?,
             ee_ref: rosrust::publish("/ee_ref", 10).map_err(|e| adv(e, "/ee_ref"))?,
