@@ -95,7 +95,8 @@ impl Experiment {
         &self.session.task
     }
 
-    /// An empty log with room for the whole run.
+    /// An empty log with room for the whole run, its columns
+    /// [`log_header`]'s: the lab's, then the singularity measures.
     pub fn new_log(&self) -> Result<LogBuffer> {
         LogBuffer::with_capacity(&log_header(self.session.model.nv, self.sim.contact_wrench().is_some()), self.session.config.steps() + 1)
     }
@@ -228,6 +229,10 @@ impl Experiment {
         row[23..23 + n].copy_from_slice(self.state.q.as_slice());
         row[23 + n..23 + 2 * n].copy_from_slice(self.state.v.as_slice());
         row[23 + 2 * n..23 + 3 * n].copy_from_slice(tau.as_slice());
+        let m = self.session.singularity();
+        row[23 + 3 * n] = m.sigma_min;
+        row[24 + 3 * n] = m.manipulability;
+        row[25 + 3 * n] = m.euler_rcond;
     }
 
     /// Runs to the configured duration, or until the arm diverges (a
