@@ -26,6 +26,9 @@
 //!   ([`sim_setup::SimSetup`]).
 //! * [`watchdog`] — the watchdogs on the nodes' input streams.
 //! * [`cycle_stats`] — the simulator node's loop timing for the speed bench.
+//! * [`master_watch`] — the ROS master gone and back: when to register
+//!   again, what to register and what is stale ([`master_watch::plan`]),
+//!   what the node reports ([`master_watch::MasterStatus`]).
 
 pub mod clock;
 pub mod command;
@@ -33,6 +36,7 @@ pub mod cycle_stats;
 pub mod endpoint;
 pub mod input;
 pub mod markers;
+pub mod master_watch;
 pub mod param_sync;
 pub mod reconfigure;
 pub mod settings;

@@ -17,6 +17,7 @@
 //! ```
 
 pub mod controller_node;
+pub mod master_link;
 pub mod reconfigure;
 pub mod sim_node;
 pub mod target_handle;
@@ -137,8 +138,12 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
     let p = rosrust::param("~").ok_or_else(|| "cannot resolve the private namespace".to_string())?;
     let value: serde_json::Value = match p.get() {
         Ok(v) => v,
-        // No private parameter at all.
-        Err(_) => return Ok(BTreeMap::new()),
+        // No private parameter at all, or no answer from the master (which
+        // must not read as every parameter deleted).
+        Err(e) => match p.exists() {
+            Ok(false) => return Ok(BTreeMap::new()),
+            _ => return Err(format!("cannot read the private parameters: {e}")),
+        },
     };
     let serde_json::Value::Object(map) = value else {
         return Ok(BTreeMap::new());
@@ -416,7 +421,13 @@ pub fn node_main(node: &str, run: impl FnOnce() -> Result<(), String>) -> std::p
         eprintln!("{node}: cannot start the ROS node: {e}");
         return std::process::ExitCode::FAILURE;
     }
+    // Registers the node again with a master restarted while it runs.
+    let link = master_link::start(node);
+    if let Err(e) = &link {
+        rosrust::ros_warn!("{}: {}; the node will not register again with a restarted master", node, e);
+    }
     let result = run();
+    drop(link);
     if let Err(e) = &result {
         rosrust::ros_err!("{}: {}", node, e);
     }

@@ -97,6 +97,8 @@ impl Request {
 pub struct Server {
     descriptions: rosrust::Publisher<ConfigDescription>,
     updates: rosrust::Publisher<Config>,
+    // Before the service: forgotten before it is unregistered.
+    _owned: super::master_link::Ownership,
     _service: rosrust::Service,
     requests: mpsc::Receiver<Request>,
     node: &'static str,
@@ -114,6 +116,8 @@ impl Server {
         updates.set_latching(true);
         let (tx, requests) = mpsc::channel::<Request>();
         let tx = Mutex::new(tx);
+        // Registered again with a restarted master (`ros::master_link`).
+        let owned = super::master_link::own_service("~set_parameters");
         let service = rosrust::service::<Reconfigure, _>("~set_parameters", move |req| {
             let (reply, answer) = mpsc::sync_channel(1);
             let request = Request { changes: values_of(&req.config), reply };
@@ -124,7 +128,7 @@ impl Server {
             }
         })
         .map_err(|e| format!("cannot advertise ~set_parameters: {e}"))?;
-        let mut s = Self { descriptions, updates, _service: service, requests, node };
+        let mut s = Self { descriptions, updates, _owned: owned, _service: service, requests, node };
         s.describe(specs);
         s.update(values);
         Ok(s)

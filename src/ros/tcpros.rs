@@ -95,6 +95,7 @@ pub struct DirectSubscriber<T: Message> {
     fds: Vec<libc::pollfd>,
     check: Check,
     _msg: PhantomData<fn() -> T>,
+    _owned: super::master_link::Ownership,
 }
 
 impl<T: Message> DirectSubscriber<T> {
@@ -109,6 +110,8 @@ impl<T: Message> DirectSubscriber<T> {
         let caller_api = rosrust::uri();
         let master =
             rosrust::api::Master::new(&master_uri, &caller_id, &caller_api).map_err(|e| format!("{topic}: master `{master_uri}`: {e}"))?;
+        // Registered again with a restarted master (`ros::master_link`).
+        let owned = super::master_link::own_subscription(&topic, &T::msg_type());
         // The first registration here, so that a master that refuses it is
         // an error of the caller rather than a warning of the thread.
         let first =
@@ -133,6 +136,7 @@ impl<T: Message> DirectSubscriber<T> {
             fds: Vec::new(),
             check,
             _msg: PhantomData,
+            _owned: owned,
         })
     }
 

@@ -1,22 +1,33 @@
 #!/usr/bin/python3
 """rostest node for master_restart.test: the master dies and comes back.
 
-On a master of its own (a free port; rostest's master is not touched):
+On a master of its own (a free port; rostest's master is not touched), once
+with the realtime pair and once in lockstep:
 
-1. sim_node (realtime, 2.1, 9 s, ~stats_file) and controller_node start.
-2. At 3 s the master is killed with SIGKILL; at 5 s a new one starts on
-   the same port (empty: no registrations, no parameters).
-3. What must hold: both nodes stay up and the pair keeps running over the
-   connections it has (sim_node ends its 9000 steps and writes its stats:
-   the controller answered at least 95 % of the states, through the outage
-   and after it, and no answer took a second). How many answers came
-   later than the next step is timing, not connectivity: a starting
-   rosmaster loads the 2 cores (6.9 % missed commands seen in a CI run
-   that otherwise passed), so it is only bounded loosely (25 %).
-4. What happens to the graph, checked so the README stays true: after the
-   restart the new master lists neither node's publications (rosrust
-   registers once, at start, and does not register again).
+1. controller_node and sim_node (2.1) start; `rosparam set
+   /controller_node/kx [400, 400, 400]` changes the gains (dynparam get shows
+   them in force).
+2. The master is killed with SIGKILL; 2 s later a new one starts on the
+   same port (empty: no registrations, no parameters).
+3. Within 1 s of the new master's first answer both nodes are registered
+   with it again: sim_node's /joint_states, controller_node's /command and
+   ~set_parameters, the lanes' subscriptions (/command by sim_node,
+   /joint_states by controller_node). Then, as a user would, with commands
+   started after the restart: `rostopic echo -n 1 /joint_states` receives,
+   `rosparam get /controller_node/kx` shows 400, `dynparam get
+   /controller_node` answers with kx_x 400.
+4. Realtime only: registrations under the nodes' names that they do not
+   have (a publication of sim_node, a service of controller_node, put on
+   the new master by this test) are removed, the logs saying so; then the
+   new master is killed for good, and both nodes run on, saying so.
+5. The pair never stopped: sim_node ends its run and writes its stats.
+   Realtime: the controller answered at least 95 % of the states, no answer
+   took a second (how many came later than the next step is timing, not
+   connectivity: a starting rosmaster loads the 2 cores, so it is only
+   bounded loosely, 25 %). Lockstep: every step done, none waited a second,
+   the run took its simulated time at real_time_factor 1 (+ 3 s).
 """
+import ast
 import json
 import os
 import signal
@@ -29,10 +40,14 @@ import xmlrpc.client
 
 import rospy
 import rostest
+import yaml
 
 from tsc_rostest import binary, stop
 
 PKG = "task_space_control"
+ID = "/master_restart_check"
+GAINS = [400.0, 400.0, 400.0]
+DYNPARAM = ["/usr/bin/python3", "/usr/lib/dynamic_reconfigure/dynparam"]
 
 
 def free_port():
@@ -47,21 +62,50 @@ def wait_master(uri, timeout=10.0):
     deadline = time.time() + timeout
     while time.time() < deadline:
         try:
-            xmlrpc.client.ServerProxy(uri).getPid("/master_restart_check")
+            xmlrpc.client.ServerProxy(uri).getPid(ID)
             return True
         except OSError:
-            time.sleep(0.1)
+            time.sleep(0.02)
     return False
 
 
-def published_topics(uri):
-    code, _, (pubs, _, _) = xmlrpc.client.ServerProxy(uri).getSystemState("/master_restart_check")
-    return {t: nodes for t, nodes in pubs}
+def system_state(uri):
+    """(publishers, subscribers, services), each {name: [nodes]}."""
+    code, _, state = xmlrpc.client.ServerProxy(uri).getSystemState(ID)
+    return tuple({name: nodes for name, nodes in part} for part in state)
+
+
+def registered(uri):
+    """The registrations this test waits for, as (kind, name, node) found."""
+    try:
+        pubs, subs, srvs = system_state(uri)
+    except OSError:
+        return set()
+    found = set()
+    for kind, part, name, node in (
+        ("pub", pubs, "/joint_states", "/sim_node"),
+        ("pub", pubs, "/command", "/controller_node"),
+        ("sub", subs, "/command", "/sim_node"),
+        ("sub", subs, "/joint_states", "/controller_node"),
+        ("srv", srvs, "/controller_node/set_parameters", "/controller_node"),
+        ("srv", srvs, "/sim_node/set_parameters", "/sim_node"),
+    ):
+        if node in part.get(name, []):
+            found.add((kind, name, node))
+    return found
+
+
+ALL = 6
+
+
+def text(path):
+    with open(path) as f:
+        return f.read()
 
 
 class MasterRestartTest(unittest.TestCase):
-    def test_master_restart(self):
-        work = tempfile.mkdtemp(prefix="tsc_master_restart_")
+    def run_pair(self, mode):
+        work = tempfile.mkdtemp(prefix="tsc_master_restart_%s_" % mode)
         port = free_port()
         uri = "http://localhost:%d" % port
         env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost", ROS_HOME=work)
@@ -74,52 +118,125 @@ class MasterRestartTest(unittest.TestCase):
             procs.append(p)
             return p
 
-        urdf = rospy.get_param("~urdf")
+        def tool(args, timeout=20):
+            r = subprocess.run(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True,
+                               timeout=timeout)
+            return r.returncode, r.stdout
+
+        def dynparam_kx():
+            code, out = tool(DYNPARAM + ["get", "/controller_node"], timeout=30)
+            self.assertEqual(code, 0, "dynparam get /controller_node: " + out)
+            got = ast.literal_eval(out.strip().splitlines()[-1])
+            return [got["kx_%s" % a] for a in "xyz"]
+
+        def wait_for(predicate, timeout):
+            deadline = time.time() + timeout
+            while time.time() < deadline:
+                if predicate():
+                    return True
+                time.sleep(0.05)
+            return predicate()
+
         urdf_file = os.path.join(work, "ur5.urdf")
         with open(urdf_file, "w") as f:
-            f.write(urdf)
+            f.write(rospy.get_param("~urdf"))
         stats = os.path.join(work, "sim.json")
+        realtime = mode == "realtime"
         try:
             master = start("master1", ["rosmaster", "--core", "-p", str(port)])
             self.assertTrue(wait_master(uri), "the private master did not come up")
             ctl = start("controller", [binary("controller_node"), "__name:=controller_node", "_exercise:=2.1",
-                                       "_urdf_file:=" + urdf_file])
+                                       "_mode:=" + mode, "_urdf_file:=" + urdf_file])
+            run = ["_duration:=18", "_min_subscribers:=0"] if realtime else ["_steps:=11000", "_real_time_factor:=1"]
+            sim = start("sim", [binary("sim_node"), "__name:=sim_node", "_exercise:=2.1", "_mode:=" + mode,
+                                "_stats_file:=" + stats, "_urdf_file:=" + urdf_file] + run)
+            self.assertTrue(wait_for(lambda: len(registered(uri)) == ALL, 20.0),
+                            "the nodes did not register: %s" % sorted(registered(uri)))
+            code, out = tool(["rosparam", "set", "/controller_node/kx", str(GAINS)])
+            self.assertEqual(code, 0, out)
+            self.assertTrue(wait_for(lambda: dynparam_kx() == GAINS, 10.0), "the controller did not take kx")
+            proxy = xmlrpc.client.ServerProxy(uri)
+            sim_uri = proxy.lookupNode(ID, "/sim_node")[2]
+            ctl_uri = proxy.lookupNode(ID, "/controller_node")[2]
             time.sleep(1.0)
-            sim = start("sim", [binary("sim_node"), "__name:=sim_node", "_exercise:=2.1", "_mode:=realtime",
-                                "_min_subscribers:=0", "_duration:=9", "_stats_file:=" + stats, "_urdf_file:=" + urdf_file])
-            time.sleep(3.0)
-            before = published_topics(uri)
-            self.assertIn("/joint_states", before, "sim_node did not register")
+
             master.send_signal(signal.SIGKILL)
             master.wait(5)
             time.sleep(2.0)
             self.assertIsNone(sim.poll(), "sim_node died with the master")
             self.assertIsNone(ctl.poll(), "controller_node died with the master")
-            start("master2", ["rosmaster", "--core", "-p", str(port)])
+
+            master = start("master2", ["rosmaster", "--core", "-p", str(port)])
             self.assertTrue(wait_master(uri), "the second master did not come up")
-            time.sleep(2.0)
-            after = published_topics(uri)
-            self.assertIsNone(ctl.poll(), "controller_node died after the master came back")
-            rc = sim.wait(30)
+            up = time.time()
+            if realtime:
+                # Registrations under the nodes' names that they do not have.
+                proxy.registerPublisher("/sim_node", "/stale_topic", "std_msgs/String", sim_uri)
+                proxy.registerService("/controller_node", "/controller_node/stale_service", "rosrpc://localhost:9", ctl_uri)
+            wait_for(lambda: len(registered(uri)) == ALL, 10.0)
+            again = time.time() - up
+            self.assertEqual(len(registered(uri)), ALL, "not registered again: %s" % sorted(registered(uri)))
+            rospy.loginfo("master_restart_check %s: registered again %.3f s after the new master's first answer", mode, again)
+            self.assertLess(again, 1.0, "the nodes took %.2f s to register with the new master" % again)
+
+            # A user's commands, started after the restart.
+            code, out = tool(["rostopic", "echo", "-n", "1", "/joint_states"], timeout=20)
+            self.assertEqual(code, 0, "rostopic echo /joint_states: " + out)
+            self.assertIn("shoulder_pan_joint", out, "rostopic echo received no joint state")
+            code, out = tool(["rosparam", "get", "/controller_node/kx"])
+            self.assertEqual(code, 0, out)
+            self.assertEqual(yaml.safe_load(out), GAINS, "rosparam get shows the gains in force")
+            self.assertEqual(dynparam_kx(), GAINS, "dynparam get answers with the gains in force")
+            code, out = tool(["rosparam", "get", "/sim_node/mode"])
+            self.assertEqual((code, out.strip()), (0, mode), "sim_node's private parameters are back")
+            code, out = tool(["rosparam", "get", "/sim_node/tcpros_lane/joint_states"])
+            self.assertEqual(code, 0, out)
+            self.assertIn(sim_uri, out, "sim_node's lane is announced again")
+
+            if realtime:
+                def stale_gone():
+                    pubs, _, srvs = system_state(uri)
+                    return "/stale_topic" not in pubs and "/controller_node/stale_service" not in srvs
+                self.assertTrue(wait_for(stale_gone, 10.0), "the stale registrations stayed: %s" % (system_state(uri),))
+                self.assertEqual(len(registered(uri)), ALL, "a registration went with the stale ones")
+                self.assertIn("/stale_topic", text(os.path.join(work, "sim.log")), "sim_node did not log the stale publication")
+                self.assertIn("/controller_node/stale_service", text(os.path.join(work, "controller.log")),
+                              "controller_node did not log the stale service")
+                # A master that never comes back.
+                master.send_signal(signal.SIGKILL)
+                master.wait(5)
+                time.sleep(3.0)
+                self.assertIsNone(ctl.poll(), "controller_node died when the master went for good")
+                for name in ("sim", "controller"):
+                    self.assertIn("does not answer", text(os.path.join(work, name + ".log")),
+                                  "%s did not log that the master is gone" % name)
+
+            rc = sim.wait(40)
             self.assertEqual(rc, 0, "sim_node did not end its run cleanly")
+            self.assertIsNone(ctl.poll(), "controller_node died")
             with open(stats) as f:
                 s = json.load(f)
             c = s["cycles"]
-            missed = c["missed_commands"] / max(c["steps"], 1)
-            rospy.loginfo("master_restart_check: %d steps, %d missed commands (%.2f %%), latency p50/p99/max %s/%s/%s us; "
-                          "topics registered after the restart: %s",
-                          s["steps"], c["missed_commands"], 100 * missed, c["latency_p50_us"], c["latency_p99_us"],
-                          c["latency_max_us"], sorted(after))
-            self.assertEqual(s["steps"], 9000)
-            answered = c["answered"] / max(c["steps"], 1)
-            self.assertGreaterEqual(answered, 0.95, "the controller stopped answering during or after the outage")
+            rospy.loginfo("master_restart_check %s: %d steps in %.2f s, latency p50/p99/max %s/%s/%s us, %d missed commands",
+                          mode, s["steps"], s["wall_s"], c["latency_p50_us"], c["latency_p99_us"], c["latency_max_us"],
+                          c["missed_commands"])
             self.assertLess(c["latency_max_us"], 1e6, "an answer took more than a second: the pair stalled")
-            self.assertLess(missed, 0.25, "most commands came too late for their step")
-            # rosrust does not register again with a new master.
-            self.assertNotIn("/joint_states", after, "sim_node registered again: update the README")
-            self.assertNotIn("/command", after, "controller_node registered again: update the README")
+            if realtime:
+                self.assertEqual(s["steps"], 18000)
+                answered = c["answered"] / max(c["steps"], 1)
+                self.assertGreaterEqual(answered, 0.95, "the controller stopped answering during or after the outage")
+                self.assertLess(c["missed_commands"] / max(c["steps"], 1), 0.25, "most commands came too late for their step")
+            else:
+                self.assertEqual(s["steps"], 11000)
+                self.assertLess(s["wall_s"], 11.0 + 3.0, "the lockstep run stalled")
         finally:
             stop(*procs)
+
+    def test_realtime(self):
+        self.run_pair("realtime")
+
+    def test_lockstep(self):
+        self.run_pair("lockstep")
 
 
 if __name__ == "__main__":
