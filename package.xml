@@ -6,10 +6,15 @@
     Task-space motion control of a UR5 arm (Rust, rosrust): a simulator node
     and a task-space controller node speaking the interface of locosim's
     ros_impedance_controller, with launch files, an RViz configuration and
-    rostests. Built with Cargo (scripts/build_ros.sh), not catkin.
+    rostests. Built with Cargo: scripts/build_ros.sh, or catkin_make in a
+    catkin workspace (CMakeLists.txt runs cargo).
   </description>
   <maintainer email="maintainers@example.com">task_space_control maintainers</maintainer>
   <license>BSD-3-Clause</license>
+
+  <!-- catkin_make in a workspace (CMakeLists.txt runs cargo and puts the
+       nodes in the package's lib folder of the devel space). -->
+  <buildtool_depend>catkin</buildtool_depend>
 
   <!-- scripts/install_ros_deps.sh installs every package named here (its
        table gives the Debian 12 packages of each) and refuses to run when
@@ -28,6 +33,8 @@
 
   <!-- The launch files. -->
   <exec_depend>roslaunch</exec_depend>
+  <!-- rosrun task_space_control sim_node -->
+  <exec_depend>rosbash</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <!-- panda.launch: the locked fingers' states. -->
   <exec_depend>joint_state_publisher</exec_depend>
@@ -63,7 +70,7 @@
   <test_depend>python3-yaml</test_depend>
 
   <export>
-    <!-- Not a catkin package: Cargo builds it. -->
-    <build_type>cargo</build_type>
+    <!-- A catkin package whose CMakeLists.txt builds the nodes with Cargo. -->
+    <build_type>catkin</build_type>
   </export>
 </package>

@@ -14,6 +14,10 @@
 #   scripts/build_ros.sh                  the release build
 #   scripts/build_ros.sh --profile ci     the build scripts/test.sh tests (the
 #                                         links then point into <target>/ci/)
+#   scripts/build_ros.sh --devel DIR      the links in DIR/lib/task_space_control/
+#                                         instead (a catkin workspace's devel
+#                                         space, whose .catkin is catkin's: it is
+#                                         left alone; CMakeLists.txt does this)
 #
 # <target> is $CARGO_TARGET_DIR, or target/ in the repository.
 # Extra arguments go to cargo (for example --locked or -j1).
@@ -28,6 +32,7 @@ case "$target" in
   *) target="$PWD/$target" ;;
 esac
 export CARGO_TARGET_DIR="$target"
+caller_dir="$PWD"
 cd "$repo"
 
 # Cargo prints one JSON line per artifact on stdout; compiler messages still
@@ -36,7 +41,21 @@ cd "$repo"
 # --profile=NAME); its binaries are in <target>/NAME (release: release).
 profile=release
 profile_args=(--release)
-args=("$@")
+devel="$target/devel"
+own_devel=1
+args=()
+while [ "$#" -gt 0 ]; do
+  case "$1" in
+    --devel) devel="${2:?build_ros.sh: --devel needs a folder}"; own_devel=0; shift 2; continue ;;
+    --devel=*) devel="${1#--devel=}"; own_devel=0; shift; continue ;;
+  esac
+  args+=("$1")
+  shift
+done
+case "$devel" in
+  /*) ;;
+  *) devel="$caller_dir/$devel" ;;
+esac
 for ((i = 0; i < ${#args[@]}; i++)); do
   case "${args[i]}" in
     --profile) profile="${args[i + 1]:?build_ros.sh: --profile needs a name}"; profile_args=() ;;
@@ -47,7 +66,7 @@ done
 [ "$profile" = dev ] && profile=debug
 
 json="$(cargo build "${profile_args[@]}" --features ros --bins --examples \
-  --message-format=json-render-diagnostics "$@")"
+  --message-format=json-render-diagnostics ${args[@]+"${args[@]}"})"
 
 executables="$(printf '%s\n' "$json" \
   | grep -o '"executable":"[^"]*"' \
@@ -58,15 +77,17 @@ if [ -z "$executables" ]; then
   exit 1
 fi
 
-lib="$target/devel/lib/task_space_control"
+lib="$devel/lib/task_space_control"
 mkdir -p "$lib"
-: > "$target/devel/.catkin"
+if [ "$own_devel" = 1 ]; then
+  : > "$devel/.catkin"
+fi
 # Drop the links of an earlier build (a binary may have been renamed).
 find "$lib" -maxdepth 1 -type l -delete
 
 while IFS= read -r exe; do
   name="$(basename "$exe")"
-  if [ "$exe" -ef "$target/$profile/$name" ]; then
+  if [ "$own_devel" = 1 ] && [ "$exe" -ef "$target/$profile/$name" ]; then
     ln -s "../../../$profile/$name" "$lib/$name"
   else
     ln -s "$exe" "$lib/$name"

@@ -23,6 +23,8 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # definitions for the build and the Python modules for rospy; "" for one
 # that does not come from Debian).
 declare -A debian=(
+  # catkin_make (a catkin workspace; CMakeLists.txt runs cargo); pulls cmake
+  [catkin]="catkin"
   [std_msgs]="ros-std-msgs python3-std-msgs"
   [geometry_msgs]="ros-geometry-msgs python3-geometry-msgs"
   [sensor_msgs]="ros-sensor-msgs python3-sensor-msgs"
@@ -32,6 +34,7 @@ declare -A debian=(
   # Python client with dynparam
   [dynamic_reconfigure]="libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure"
   [roslaunch]="python3-roslaunch"
+  [rosbash]="rosbash"
   [robot_state_publisher]="ros-robot-state-publisher"
   [joint_state_publisher]="joint-state-publisher"
   [rospy]="python3-rospy"
