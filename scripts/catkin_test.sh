@@ -45,7 +45,7 @@ fi
 
 t0=$SECONDS
 git clone --quiet --no-hardlinks "$repo" "$ws/src/task_space_control"
-echo "catkin_test.sh: cloned $(git -C "$ws/src/task_space_control" log -1 --format='%h %s') into $ws/src"
+echo "catkin_test.sh: cloned $(git -C "$ws/src/task_space_control" log -1 --format=%h) into $ws/src"
 
 # A shell as a user's: none of the project's setup.bash (ROS_PACKAGE_PATH,
 # CMAKE_PREFIX_PATH, ROS_HOME) nor a target folder of the repository.
@@ -74,8 +74,10 @@ echo "catkin_test.sh: catkin_make took ${build_s} s (profile $profile)"
 t2=$SECONDS
 # shellcheck disable=SC2016 # expanded by the inner shell
 "${clean_env[@]}" WS="$ws" ROS_HOME="$ws/ros_home" bash -c '
-set -euo pipefail
+set -eo pipefail
+# (the setup.bash of catkin reads unset variables: -u after it.)
 source "$WS/devel/setup.bash"
+set -u
 fail() { echo "catkin_test.sh: $*" >&2; exit 1; }
 
 found="$(rospack find task_space_control)"

@@ -450,6 +450,9 @@ impl ReconcileReport {
 
     /// The log line of `node`.
     pub fn message(&self, node: &str) -> String {
+        if self.kind == "check" && self.registered() + self.stale_removed == 0 {
+            return format!("{node}: cannot compare the registrations with the master ({}); trying again", self.errors.join("; "));
+        }
         let mut s = format!(
             "{node}: registered again with the master: {} publications, {} subscriptions, {} services, {} private parameters in {:.0} ms",
             self.publications, self.subscriptions, self.services, self.params_restored, self.took_ms
@@ -752,6 +755,12 @@ mod tests {
             r.message("controller_node"),
             "controller_node: registered again with the master: 12 publications, 4 subscriptions, 1 services, 23 private parameters \
              in 42 ms; 1 stale registrations removed"
+        );
+        let mut check = ReconcileReport::new(Reconcile::Check);
+        check.errors.push("getSystemState: connection refused".into());
+        assert_eq!(
+            check.message("sim_node"),
+            "sim_node: cannot compare the registrations with the master (getSystemState: connection refused); trying again"
         );
         let mut w = MasterWatch::new("http://localhost:11311");
         w.on_poll(0.0, Ok(5));

@@ -214,14 +214,7 @@ fn run(ctx: Ctx, polls: mpsc::Receiver<Result<i32, String>>, stop: Arc<AtomicBoo
             Some(kind) => {
                 let started = Instant::now();
                 let mut report = ReconcileReport::new(kind);
-                if kind != Reconcile::Check {
-                    // The node's own view first: its cache holds what it
-                    // last read, unless it was dropped; then the copy kept.
-                    if let Some(p) = rosrust::param("~").and_then(|p| p.get_raw().ok()) {
-                        params = Some(p);
-                    }
-                }
-                reconcile(&ctx, kind, params.as_ref(), &mut last_check, &mut report);
+                reconcile(&ctx, kind, &mut params, &mut last_check, &mut report);
                 report.took_ms = started.elapsed().as_secs_f64() * 1e3;
                 if kind != Reconcile::Check || report.registered() + report.stale_removed > 0 || !report.errors.is_empty() {
                     rosrust::ros_warn!("{}", report.message(&ctx.node));
@@ -259,7 +252,7 @@ fn learn_service_uris(ctx: &Ctx) {
 }
 
 /// One reconciliation of kind `kind`, into `report`.
-fn reconcile(ctx: &Ctx, kind: Reconcile, params: Option<&Value>, last_check: &mut Option<Plan>, report: &mut ReconcileReport) {
+fn reconcile(ctx: &Ctx, kind: Reconcile, params: &mut Option<Value>, last_check: &mut Option<Plan>, report: &mut ReconcileReport) {
     let fail = |report: &mut ReconcileReport, e: String| {
         report.errors.push(e);
         report.complete = false;
@@ -269,8 +262,21 @@ fn reconcile(ctx: &Ctx, kind: Reconcile, params: Option<&Value>, last_check: &mu
         Err(e) => return fail(report, e),
     };
     if kind != Reconcile::Check {
-        if let Some(p) = params {
+        // The copy kept while the master answered, then, for a new master,
+        // the node's own view: rosrust's cache holds what the node last
+        // read, which may be newer than the copy. It is read only once the
+        // master has the copy: a cache that was just dropped reads the
+        // master, which must not then look empty to the node.
+        if let Some(p) = params.as_ref() {
             restore_params(&master, &ctx.name, p, report);
+        }
+        if kind == Reconcile::NewMaster {
+            if let Some(view) = rosrust::param("~").and_then(|p| p.get_raw().ok()) {
+                if params.as_ref() != Some(&view) {
+                    write_newer_params(&master, &ctx.name, &view, params.as_ref(), report);
+                    *params = Some(view);
+                }
+            }
         }
     }
     // The master's view first, then the node's: a registration made in
@@ -489,6 +495,29 @@ fn restore_params(master: &Master, ns: &str, ours: &Value, report: &mut Reconcil
     let have: BTreeSet<String> = theirs.into_keys().collect();
     for path in missing_params(&names, &have) {
         match master.set_param_any(path, mine[path].clone()) {
+            Ok(()) => report.params_restored += 1,
+            Err(e) => {
+                report.errors.push(format!("setParam {path}: {e}"));
+                report.complete = false;
+            }
+        }
+    }
+}
+
+/// Writes the private parameters of `view` (the tree at `ns`) whose values
+/// differ from the copy `kept` already written, or that it lacks.
+fn write_newer_params(master: &Master, ns: &str, view: &Value, kept: Option<&Value>, report: &mut ReconcileReport) {
+    let mut newer = BTreeMap::new();
+    leaves(ns, view, &mut newer);
+    let mut old = BTreeMap::new();
+    if let Some(k) = kept {
+        leaves(ns, k, &mut old);
+    }
+    for (path, value) in newer {
+        if old.get(&path) == Some(&value) {
+            continue;
+        }
+        match master.set_param_any(&path, value) {
             Ok(()) => report.params_restored += 1,
             Err(e) => {
                 report.errors.push(format!("setParam {path}: {e}"));

@@ -26,6 +26,8 @@ with the realtime pair and once in lockstep:
    connectivity: a starting rosmaster loads the 2 cores, so it is only
    bounded loosely, 25 %). Lockstep: every step done, none waited a second,
    the run took its simulated time at real_time_factor 1 (+ 3 s).
+   The runs last long enough (18 s, 16 s) for every check to find the nodes
+   still running.
 """
 import ast
 import json
@@ -147,7 +149,7 @@ class MasterRestartTest(unittest.TestCase):
             self.assertTrue(wait_master(uri), "the private master did not come up")
             ctl = start("controller", [binary("controller_node"), "__name:=controller_node", "_exercise:=2.1",
                                        "_mode:=" + mode, "_urdf_file:=" + urdf_file])
-            run = ["_duration:=18", "_min_subscribers:=0"] if realtime else ["_steps:=11000", "_real_time_factor:=1"]
+            run = ["_duration:=18", "_min_subscribers:=0"] if realtime else ["_steps:=16000", "_real_time_factor:=1"]
             sim = start("sim", [binary("sim_node"), "__name:=sim_node", "_exercise:=2.1", "_mode:=" + mode,
                                 "_stats_file:=" + stats, "_urdf_file:=" + urdf_file] + run)
             self.assertTrue(wait_for(lambda: len(registered(uri)) == ALL, 20.0),
@@ -227,8 +229,8 @@ class MasterRestartTest(unittest.TestCase):
                 self.assertGreaterEqual(answered, 0.95, "the controller stopped answering during or after the outage")
                 self.assertLess(c["missed_commands"] / max(c["steps"], 1), 0.25, "most commands came too late for their step")
             else:
-                self.assertEqual(s["steps"], 11000)
-                self.assertLess(s["wall_s"], 11.0 + 3.0, "the lockstep run stalled")
+                self.assertEqual(s["steps"], 16000)
+                self.assertLess(s["wall_s"], 16.0 + 3.0, "the lockstep run stalled")
         finally:
             stop(*procs)
 
