@@ -7,8 +7,11 @@ with the realtime pair and once in lockstep:
 1. controller_node and sim_node (2.1) start; `rosparam set
    /controller_node/kx [400, 400, 400]` changes the gains (dynparam get shows
    them in force).
-2. The master is killed with SIGKILL; 2 s later a new one starts on the
-   same port (empty: no registrations, no parameters).
+2. Lockstep only: the master is stopped (SIGSTOP) for 3 s, then goes on;
+   both nodes say it stopped answering and that the same process is back,
+   and every registration is still there.
+   Then the master is killed with SIGKILL; 2 s later a new one starts on
+   the same port (empty: no registrations, no parameters).
 3. Within 1 s of the new master's first answer both nodes are registered
    with it again: sim_node's /joint_states, controller_node's /command and
    ~set_parameters, the lanes' subscriptions (/command by sim_node,
@@ -26,7 +29,7 @@ with the realtime pair and once in lockstep:
    connectivity: a starting rosmaster loads the 2 cores, so it is only
    bounded loosely, 25 %). Lockstep: every step done, none waited a second,
    the run took its simulated time at real_time_factor 1 (+ 3 s).
-   The runs last long enough (18 s, 16 s) for every check to find the nodes
+   The runs last long enough (18 s, 22 s) for every check to find the nodes
    still running.
 """
 import ast
@@ -149,7 +152,7 @@ class MasterRestartTest(unittest.TestCase):
             self.assertTrue(wait_master(uri), "the private master did not come up")
             ctl = start("controller", [binary("controller_node"), "__name:=controller_node", "_exercise:=2.1",
                                        "_mode:=" + mode, "_urdf_file:=" + urdf_file])
-            run = ["_duration:=18", "_min_subscribers:=0"] if realtime else ["_steps:=16000", "_real_time_factor:=1"]
+            run = ["_duration:=18", "_min_subscribers:=0"] if realtime else ["_steps:=22000", "_real_time_factor:=1"]
             sim = start("sim", [binary("sim_node"), "__name:=sim_node", "_exercise:=2.1", "_mode:=" + mode,
                                 "_stats_file:=" + stats, "_urdf_file:=" + urdf_file] + run)
             self.assertTrue(wait_for(lambda: len(registered(uri)) == ALL, 20.0),
@@ -161,6 +164,19 @@ class MasterRestartTest(unittest.TestCase):
             sim_uri = proxy.lookupNode(ID, "/sim_node")[2]
             ctl_uri = proxy.lookupNode(ID, "/controller_node")[2]
             time.sleep(1.0)
+
+            if not realtime:
+                # The same master unreachable for 3 s (stopped: it holds
+                # its socket and answers nothing), then back.
+                master.send_signal(signal.SIGSTOP)
+                time.sleep(3.0)
+                master.send_signal(signal.SIGCONT)
+                for name in ("sim", "controller"):
+                    log = os.path.join(work, name + ".log")
+                    self.assertTrue(wait_for(lambda: "(the same process, pid %d)" % master.pid in text(log), 5.0),
+                                    "%s did not say the same master is back" % name)
+                    self.assertIn("does not answer (no answer within 1 s)", text(log), "%s did not say the master stopped" % name)
+                self.assertEqual(len(registered(uri)), ALL, "a registration went while the master was stopped")
 
             master.send_signal(signal.SIGKILL)
             master.wait(5)
@@ -229,8 +245,8 @@ class MasterRestartTest(unittest.TestCase):
                 self.assertGreaterEqual(answered, 0.95, "the controller stopped answering during or after the outage")
                 self.assertLess(c["missed_commands"] / max(c["steps"], 1), 0.25, "most commands came too late for their step")
             else:
-                self.assertEqual(s["steps"], 16000)
-                self.assertLess(s["wall_s"], 16.0 + 3.0, "the lockstep run stalled")
+                self.assertEqual(s["steps"], 22000)
+                self.assertLess(s["wall_s"], 22.0 + 3.0, "the lockstep run stalled")
         finally:
             stop(*procs)
 
