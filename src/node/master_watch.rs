@@ -37,6 +37,13 @@ pub const CHECK_PERIOD: f64 = 2.0;
 /// While no master answers, how often (s) the log says so again.
 pub const REMIND_EVERY: f64 = 30.0;
 
+/// A reconciliation that did not finish is tried again after this long
+/// (s), doubled after each failure up to [`RETRY_MAX`].
+pub const RETRY_FIRST: f64 = 0.2;
+
+/// The longest wait (s) before a failed reconciliation is tried again.
+pub const RETRY_MAX: f64 = 10.0;
+
 /// What a poll of the master found worth saying.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Event {
@@ -138,19 +145,30 @@ enum Link {
 pub struct MasterWatch {
     link: Link,
     last_check: f64,
-    retry: Option<Reconcile>,
+    /// A reconciliation to try again, and when.
+    retry: Option<(Reconcile, f64)>,
+    /// Failed reconciliations in a row.
+    failures: u32,
     status: MasterStatus,
 }
 
 impl MasterWatch {
     /// A watch of the master at `uri`, before the first poll.
     pub fn new(uri: &str) -> Self {
-        Self { link: Link::Unknown, last_check: 0.0, retry: None, status: MasterStatus::new(uri) }
+        Self { link: Link::Unknown, last_check: 0.0, retry: None, failures: 0, status: MasterStatus::new(uri) }
     }
 
     /// Whether the last poll was answered.
     pub fn connected(&self) -> bool {
         matches!(self.link, Link::Connected { .. })
+    }
+
+    /// Whether the master answers and knows the node: connected, and no
+    /// reconciliation after an outage or of a new master left to finish.
+    /// While not, the parameters the master gives are not the node's (an
+    /// empty new master is not a user who deleted them all).
+    pub fn settled(&self) -> bool {
+        self.connected() && !matches!(self.retry, Some((Reconcile::NewMaster | Reconcile::SameMaster, _)))
     }
 
     /// What the node reports.
@@ -166,21 +184,20 @@ impl MasterWatch {
                 self.last_check = now;
                 (Link::Connected { pid }, None, None)
             }
-            (Link::Connected { pid }, Ok(p)) if *pid == p => {
-                let todo = self.retry.take().or_else(|| (now - self.last_check >= CHECK_PERIOD).then_some(Reconcile::Check));
-                (Link::Connected { pid: p }, None, todo)
-            }
+            (Link::Connected { pid }, Ok(p)) if *pid == p => (Link::Connected { pid: p }, None, self.due(now)),
             (Link::Connected { pid }, Ok(p)) => {
                 let previous = *pid;
                 self.status.new_masters += 1;
+                self.retry = None;
                 (Link::Connected { pid: p }, Some(Event::Replaced { pid: p, previous }), Some(Reconcile::NewMaster))
             }
             (Link::Failing { pid, .. }, Ok(p)) => match pid {
                 // One failed poll, then the same master: a blip.
-                Some(q) if *q == p => (Link::Connected { pid: p }, None, self.retry.take()),
+                Some(q) if *q == p => (Link::Connected { pid: p }, None, self.due(now)),
                 Some(q) => {
                     let previous = *q;
                     self.status.new_masters += 1;
+                    self.retry = None;
                     (Link::Connected { pid: p }, Some(Event::Replaced { pid: p, previous }), Some(Reconcile::NewMaster))
                 }
                 None => (Link::Connected { pid: p }, None, None),
@@ -190,7 +207,10 @@ impl MasterWatch {
                 if !same {
                     self.status.new_masters += 1;
                 }
-                let kind = if same { Reconcile::SameMaster } else { Reconcile::NewMaster };
+                // A new master whose reconciliation never finished is still
+                // one, even if it is the process that answers again.
+                let unfinished = matches!(self.retry.take(), Some((Reconcile::NewMaster, _)));
+                let kind = if same && !unfinished { Reconcile::SameMaster } else { Reconcile::NewMaster };
                 (Link::Connected { pid: p }, Some(Event::Back { pid: p, same, away_s: now - since }), Some(kind))
             }
             (Link::Unknown, Err(e)) => {
@@ -238,17 +258,33 @@ impl MasterWatch {
         (event, todo)
     }
 
+    /// With the same master answering at `now`: a reconciliation to try
+    /// again if one is due, else the periodic check if it is due (none while
+    /// a retry waits).
+    fn due(&mut self, now: f64) -> Option<Reconcile> {
+        match self.retry {
+            Some((kind, at)) if now >= at => {
+                self.retry = None;
+                Some(kind)
+            }
+            Some(_) => None,
+            None => (now - self.last_check >= CHECK_PERIOD).then_some(Reconcile::Check),
+        }
+    }
+
     /// What a reconciliation of kind `kind` did, at `now`. One that did not
-    /// finish (`report.complete` false) is tried again after the next poll
-    /// that the same master answers.
+    /// finish (`report.complete` false) is tried again while the same master
+    /// answers, [`RETRY_FIRST`] later, then twice as long after each
+    /// failure, up to [`RETRY_MAX`]; a new master's stays one until it
+    /// finishes.
     pub fn on_reconciled(&mut self, now: f64, kind: Reconcile, report: ReconcileReport) {
         self.last_check = now;
-        if !report.complete {
-            // A new master's reconciliation stays one until it finishes.
-            self.retry = Some(match (self.retry, kind) {
-                (Some(Reconcile::NewMaster), _) => Reconcile::NewMaster,
-                _ => kind,
-            });
+        if report.complete {
+            self.failures = 0;
+        } else {
+            self.failures = self.failures.saturating_add(1);
+            let wait = (RETRY_FIRST * 2f64.powi(self.failures.min(16) as i32 - 1)).min(RETRY_MAX);
+            self.retry = Some((kind, now + wait));
         }
         self.status.registered_again += report.registered() as u64;
         self.status.stale_removed += report.stale_removed as u64;
@@ -567,11 +603,11 @@ mod tests {
     fn a_restarted_master_is_a_new_master_after_an_outage() {
         let mut w = MasterWatch::new("http://localhost:11311");
         assert_eq!(w.on_poll(0.0, Ok(100)), (None, None));
-        assert!(w.connected());
+        assert!(w.connected() && w.settled());
         // One failure is a blip, not an outage.
         let out = run(&mut w, 0.2, &[refused()]);
         assert_eq!(out, vec![(None, None)]);
-        assert!(!w.connected());
+        assert!(!w.connected() && !w.settled());
         assert_eq!(w.status().unanswered_for_s, Some(0.0));
         // The second in a row: lost, said once.
         let out = run(&mut w, 0.4, &[refused(), refused(), refused()]);
@@ -597,6 +633,23 @@ mod tests {
         assert_eq!(event, Some(Event::Back { pid: 7, same: true, away_s: 0.8 }));
         assert_eq!(todo, Some(Reconcile::SameMaster));
         assert_eq!(w.status().new_masters, 0);
+    }
+
+    #[test]
+    fn a_new_master_left_unfinished_is_still_new_when_it_answers_again() {
+        let mut w = MasterWatch::new("u");
+        run(&mut w, 0.0, &[Ok(7), Ok(8)]);
+        assert!(w.settled());
+        let mut failed = ReconcileReport::new(Reconcile::NewMaster);
+        failed.complete = false;
+        w.on_reconciled(0.2, Reconcile::NewMaster, failed);
+        // Its parameters are not the node's until a reconciliation finishes.
+        assert!(!w.settled());
+        run(&mut w, 0.4, &[refused(), refused()]);
+        assert!(!w.settled());
+        let (event, todo) = w.on_poll(1.0, Ok(8));
+        assert!(matches!(event, Some(Event::Back { pid: 8, same: true, .. })), "{event:?}");
+        assert_eq!(todo, Some(Reconcile::NewMaster));
     }
 
     #[test]
@@ -652,13 +705,35 @@ mod tests {
         let mut failed = ReconcileReport::new(Reconcile::NewMaster);
         failed.complete = false;
         failed.errors.push("registerPublisher /a: connection refused".into());
-        w.on_reconciled(12.4, Reconcile::NewMaster, failed);
+        // Tried again 0.2, 0.4, 0.8, ... s after each failure, at most 10 s
+        // apart, and no periodic check in between.
+        let mut t = 12.4;
+        let mut tries = Vec::new();
+        w.on_reconciled(t, Reconcile::NewMaster, failed.clone());
         assert!(!w.status().healthy());
         assert!(w.status().message().contains("registerPublisher /a"));
-        assert_eq!(w.on_poll(12.6, Ok(2)), (None, Some(Reconcile::NewMaster)));
-        w.on_reconciled(12.6, Reconcile::NewMaster, ReconcileReport::new(Reconcile::NewMaster));
+        while t < 60.0 {
+            t += 0.1;
+            if let (_, Some(k)) = w.on_poll(t, Ok(2)) {
+                assert_eq!(k, Reconcile::NewMaster);
+                tries.push(t);
+                w.on_reconciled(t, k, failed.clone());
+            }
+        }
+        // (Polls every 0.1 s: each try comes at the first poll once due.)
+        let mut last = 12.4;
+        let gaps: Vec<f64> = tries.iter().map(|t| std::mem::replace(&mut last, *t)).zip(&tries).map(|(a, b)| b - a).collect();
+        let want = [0.2, 0.4, 0.8, 1.6, 3.2, 6.4, 10.0, 10.0, 10.0];
+        assert_eq!(gaps.len(), want.len(), "{tries:?}");
+        for (g, w) in gaps.iter().zip(want) {
+            assert!(*g >= w - 1e-9 && *g <= w + 0.1 + 1e-9, "{tries:?}");
+        }
+        let (_, todo) = w.on_poll(70.0, Ok(2));
+        assert_eq!(todo, Some(Reconcile::NewMaster));
+        w.on_reconciled(70.0, Reconcile::NewMaster, ReconcileReport::new(Reconcile::NewMaster));
         assert!(w.status().healthy());
-        assert_eq!(w.on_poll(12.8, Ok(2)), (None, None));
+        assert_eq!(w.on_poll(70.2, Ok(2)), (None, None));
+        assert_eq!(w.on_poll(72.1, Ok(2)), (None, Some(Reconcile::Check)));
     }
 
     fn owned() -> Owned {

@@ -42,6 +42,16 @@ use xml_rpc::{Url, Value};
 /// What [`status`] returns, written by the helper thread after each poll.
 static STATUS: Mutex<Option<MasterStatus>> = Mutex::new(None);
 
+/// [`settled`]: the master the node registered with at start is trusted.
+static SETTLED: AtomicBool = AtomicBool::new(true);
+
+/// Whether the master answers and knows the node (`MasterWatch::settled`):
+/// false from a failed poll until the node has registered again. While
+/// false, parameters missing on the master are not the user's doing.
+pub fn settled() -> bool {
+    SETTLED.load(Ordering::SeqCst)
+}
+
 /// The subscriptions of the lanes and the services, while they exist.
 static REGISTRY: Mutex<Registry> = Mutex::new(Registry { next: 0, subscriptions: BTreeMap::new(), services: BTreeMap::new() });
 
@@ -206,8 +216,15 @@ fn run(ctx: Ctx, polls: mpsc::Receiver<Result<i32, String>>, stop: Arc<AtomicBoo
                     learnt = now;
                     learn_service_uris(&ctx);
                 }
-                if let Some(p) = rosrust::param("~").and_then(|p| p.get_raw().ok()) {
-                    params = Some(p);
+                // Until a reconciliation finishes, the master's parameters
+                // are not the node's: the kept copy stays as it is.
+                let read = if watch.settled() { rosrust::param("~").map(|p| p.get_raw()) } else { None };
+                match read {
+                    Some(Ok(p)) => params = Some(p),
+                    // rosrust keeps a failed read in its cache: a read that
+                    // failed while the master was away would stay failed.
+                    Some(Err(_)) => drop_stale_param_error(&ctx),
+                    None => {}
                 }
             }
             None => {}
@@ -222,6 +239,7 @@ fn run(ctx: Ctx, polls: mpsc::Receiver<Result<i32, String>>, stop: Arc<AtomicBoo
                 watch.on_reconciled(origin.elapsed().as_secs_f64(), kind, report);
             }
         }
+        SETTLED.store(watch.settled(), Ordering::SeqCst);
         *STATUS.lock().unwrap_or_else(|e| e.into_inner()) = Some(watch.status().clone());
     }
 }
@@ -314,10 +332,13 @@ fn reconcile(ctx: &Ctx, kind: Reconcile, params: &mut Option<Value>, last_check:
             todo.describe_stale()
         );
     }
-    for s in &todo.unknown_services {
-        if kind != Reconcile::Check {
-            fail(report, format!("service {s}: its URI was never read from a master; not registered again"));
-        }
+    // Not failures to try again: nothing a retry could change.
+    if kind != Reconcile::Check && !todo.unknown_services.is_empty() {
+        rosrust::ros_warn!(
+            "{}: not registered again, their URIs were never read from a master: {}",
+            ctx.node,
+            todo.unknown_services.join(", ")
+        );
     }
     apply(&master, &todo, report);
     if kind != Reconcile::Check {
@@ -373,7 +394,8 @@ fn apply(master: &Master, todo: &Plan, report: &mut ReconcileReport) {
     }
     for (service, uri) in &todo.stale_services {
         let Some(uri) = uri else {
-            failed(format!("service {service}: stale, but the master does not give its URI; left"));
+            // Nothing a retry could change.
+            rosrust::ros_warn!("service {}: stale, but the master does not give its URI; left", service);
             continue;
         };
         match master.unregister_service(service, uri) {
@@ -435,13 +457,30 @@ fn slave_topics(slave: &Url, method: &str, caller_id: &str) -> Result<BTreeMap<S
     Ok(topics.into_iter().collect())
 }
 
+/// The node's private parameters could not be read while the master has
+/// them: the failure is rosrust's cached one, dropped here.
+fn drop_stale_param_error(ctx: &Ctx) {
+    let Ok(master) = ctx.master() else { return };
+    if matches!(master.has_param(&ctx.name), Ok(true)) {
+        if let Err(e) = param_update(ctx, &ctx.name) {
+            rosrust::ros_warn!("{}: cannot drop a failed parameter read: {}", ctx.node, e);
+        }
+    }
+}
+
 /// Tells the node's own slave that every parameter changed, so that
 /// rosrust drops its cache and reads the master again.
 fn drop_param_cache(ctx: &Ctx) -> Result<(), String> {
+    param_update(ctx, "/")
+}
+
+/// A `paramUpdate` of `key` to the node's own slave: rosrust drops what
+/// it cached under and above `key`.
+fn param_update(ctx: &Ctx, key: &str) -> Result<(), String> {
     let slave: Url = ctx.uri.parse().map_err(|e| format!("the node's URI `{}`: {e}", ctx.uri))?;
     let reply: Result<(i32, String, i32), _> = xml_rpc::Client::new()
         .map_err(|e| causes(&e))?
-        .call(&slave, "paramUpdate", (ctx.name.as_str(), "/", BTreeMap::<String, i32>::new()))
+        .call(&slave, "paramUpdate", (ctx.name.as_str(), key, BTreeMap::<String, i32>::new()))
         .map_err(|e| causes(&e))?;
     match reply {
         Ok((1, _, _)) => Ok(()),

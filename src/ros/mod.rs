@@ -138,8 +138,12 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
     let p = rosrust::param("~").ok_or_else(|| "cannot resolve the private namespace".to_string())?;
     let value: serde_json::Value = match p.get() {
         Ok(v) => v,
-        // No private parameter at all, or no answer from the master (which
-        // must not read as every parameter deleted).
+        // No private parameter at all; or no answer from the master, or a
+        // master that does not know the node yet (restarted): neither must
+        // read as every parameter deleted.
+        Err(e) if !master_link::settled() => {
+            return Err(format!("cannot read the private parameters while the master is away or new: {e}"));
+        }
         Err(e) => match p.exists() {
             Ok(false) => return Ok(BTreeMap::new()),
             _ => return Err(format!("cannot read the private parameters: {e}")),
