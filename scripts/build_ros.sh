@@ -18,6 +18,10 @@
 #                                         instead (a catkin workspace's devel
 #                                         space, whose .catkin is catkin's: it is
 #                                         left alone; CMakeLists.txt does this)
+#   scripts/build_ros.sh --features mujoco
+#                                         the nodes with the MuJoCo engine too
+#                                         (after scripts/install_mujoco.sh and
+#                                         `source setup.bash`)
 #
 # <target> is $CARGO_TARGET_DIR, or target/ in the repository.
 # Extra arguments go to cargo (for example --locked or -j1).

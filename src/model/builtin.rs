@@ -9,6 +9,16 @@ use crate::error::{Error, Result};
 /// The UR5 description shipped with the package (`urdf/ur5.urdf`).
 pub const UR5_URDF: &str = include_str!("../../urdf/ur5.urdf");
 
+/// The text of the URDF file at `path`, or of the built-in UR5 without
+/// one: the robot a preset's `urdf:` names, as an engine that loads the
+/// URDF itself (MuJoCo) reads it.
+pub fn urdf_text(path: Option<&str>) -> Result<std::borrow::Cow<'static, str>> {
+    match path {
+        Some(p) => std::fs::read_to_string(p).map(Into::into).map_err(|source| Error::Io { path: p.into(), source }),
+        None => Ok(UR5_URDF.into()),
+    }
+}
+
 /// Loads the model from a URDF file (`--urdf FILE`), or the built-in UR5.
 pub fn load_model(urdf: Option<&str>) -> Result<Model> {
     match urdf {
