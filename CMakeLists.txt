@@ -13,6 +13,9 @@
 #   TSC_CARGO_PROFILE     the Cargo profile: release (default), or ci (the
 #                         same code in about half the build time; what
 #                         scripts/test.sh builds)
+#   TSC_CARGO_FEATURES    Cargo features besides `ros` (for example mujoco, after
+#                         scripts/install_mujoco.sh with MUJOCO_DYNAMIC_LINK_DIR
+#                         set, and the library on LD_LIBRARY_PATH to run)
 #   TSC_CARGO_TARGET_DIR  Cargo's target folder; default build/task_space_control/cargo
 #                         of the workspace. It must be outside the package
 #                         folder: roslaunch also searches the package folder
@@ -38,6 +41,7 @@ if(NOT CARGO)
 endif()
 
 set(TSC_CARGO_PROFILE release CACHE STRING "Cargo profile of the nodes (release or ci)")
+set(TSC_CARGO_FEATURES "" CACHE STRING "Cargo features besides ros (for example mujoco)")
 set(TSC_CARGO_TARGET_DIR "${CMAKE_CURRENT_BINARY_DIR}/cargo" CACHE PATH "Cargo's target folder, outside the package folder")
 
 get_filename_component(_tsc_target "${TSC_CARGO_TARGET_DIR}" ABSOLUTE)
@@ -47,10 +51,14 @@ if(_tsc_inside EQUAL 0)
 endif()
 
 get_filename_component(_tsc_cargo_bin "${CARGO}" DIRECTORY)
+set(_tsc_features)
+if(NOT TSC_CARGO_FEATURES STREQUAL "")
+  set(_tsc_features --features "${TSC_CARGO_FEATURES}")
+endif()
 add_custom_target(${PROJECT_NAME}_cargo ALL
   COMMAND ${CMAKE_COMMAND} -E env "CARGO_TARGET_DIR=${_tsc_target}" "PATH=${_tsc_cargo_bin}:$ENV{PATH}"
-          "${CMAKE_CURRENT_SOURCE_DIR}/scripts/build_ros.sh" --profile "${TSC_CARGO_PROFILE}" --devel "${CATKIN_DEVEL_PREFIX}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/scripts/build_ros.sh" --profile "${TSC_CARGO_PROFILE}" ${_tsc_features} --devel "${CATKIN_DEVEL_PREFIX}"
   WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
-  COMMENT "task_space_control: cargo build (profile ${TSC_CARGO_PROFILE}) into ${_tsc_target}, linked in ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}"
+  COMMENT "task_space_control: cargo build (profile ${TSC_CARGO_PROFILE}, features ros ${TSC_CARGO_FEATURES}) into ${_tsc_target}, linked in ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}"
   VERBATIM
   USES_TERMINAL)

@@ -15,10 +15,17 @@
 #
 # Environment:
 #   TSC_CATKIN_PROFILE     the Cargo profile catkin_make builds (default ci)
+#   TSC_CATKIN_FEATURES    Cargo features besides `ros` (default none; mujoco
+#                          needs MUJOCO_DYNAMIC_LINK_DIR, and LD_LIBRARY_PATH
+#                          to run the nodes, as setup.bash sets them)
 #   TSC_CATKIN_TARGET_DIR  Cargo's target folder for the build. Default: the
 #                          workspace's build/task_space_control/cargo, a
 #                          build from nothing, as a user's first catkin_make.
-#                          A folder kept between runs builds only what changed.
+#                          A folder kept between runs builds only what changed;
+#                          the repository's own build of the same profile and
+#                          features (scripts/test.sh gives it) compiles only
+#                          this crate again (the clone's sources are new), and
+#                          its binaries are then the clone's.
 #   TSC_CATKIN_KEEP=1      keep the workspace (its path is printed)
 #
 # Needs Debian's ROS packages with catkin (scripts/install_ros_deps.sh) and
@@ -28,6 +35,7 @@ set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 profile="${TSC_CATKIN_PROFILE:-ci}"
+features="${TSC_CATKIN_FEATURES:-}"
 
 for tool in catkin_make git cargo rostest rosrun; do
   if ! command -v "$tool" > /dev/null; then
@@ -50,8 +58,18 @@ echo "catkin_test.sh: cloned $(git -C "$ws/src/task_space_control" log -1 --form
 # A shell as a user's: none of the project's setup.bash (ROS_PACKAGE_PATH,
 # CMAKE_PREFIX_PATH, ROS_HOME) nor a target folder of the repository.
 clean_env=(env -u ROS_PACKAGE_PATH -u CMAKE_PREFIX_PATH -u ROS_HOME -u CARGO_TARGET_DIR -u ROS_MASTER_URI
-  -u EXAMPLE_ROBOT_DATA -u TSC_MESHES -u PYTHONPATH -u LD_LIBRARY_PATH -u PKG_CONFIG_PATH)
-cmake_args=(-DTSC_CARGO_PROFILE="$profile")
+  -u EXAMPLE_ROBOT_DATA -u TSC_MESHES -u PYTHONPATH -u PKG_CONFIG_PATH)
+cmake_args=(-DTSC_CARGO_PROFILE="$profile" -DTSC_CARGO_FEATURES="$features")
+case ",$features," in
+  *,mujoco,*)
+    # The MuJoCo library: what the build links and the nodes load.
+    if [ -z "${MUJOCO_DYNAMIC_LINK_DIR:-}" ]; then
+      echo "catkin_test.sh: TSC_CATKIN_FEATURES has mujoco but MUJOCO_DYNAMIC_LINK_DIR is not set (source setup.bash after scripts/install_mujoco.sh)" >&2
+      exit 1
+    fi
+    ;;
+  *) clean_env+=(-u LD_LIBRARY_PATH -u MUJOCO_DYNAMIC_LINK_DIR) ;;
+esac
 # catkin's CMake runs the python3 on PATH; a pyenv or venv one has no
 # catkin_pkg: then Debian's, which has (as a user there would give it).
 if ! python3 -c "import catkin_pkg" 2> /dev/null && /usr/bin/python3 -c "import catkin_pkg" 2> /dev/null; then
@@ -69,7 +87,7 @@ t1=$SECONDS
   exit 1
 }
 build_s=$((SECONDS - t1))
-echo "catkin_test.sh: catkin_make took ${build_s} s (profile $profile)"
+echo "catkin_test.sh: catkin_make took ${build_s} s (profile $profile, features ros${features:+,$features})"
 
 t2=$SECONDS
 # shellcheck disable=SC2016 # expanded by the inner shell

@@ -23,8 +23,10 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # definitions for the build and the Python modules for rospy; "" for one
 # that does not come from Debian).
 declare -A debian=(
-  # catkin_make (a catkin workspace; CMakeLists.txt runs cargo); pulls cmake
-  [catkin]="catkin"
+  # catkin_make (a catkin workspace; CMakeLists.txt runs cargo); catkin
+  # pulls cmake, and its top-level CMakeLists.txt enables C and C++, so
+  # cmake needs the compilers; make runs the build
+  [catkin]="catkin g++ make"
   [std_msgs]="ros-std-msgs python3-std-msgs"
   [geometry_msgs]="ros-geometry-msgs python3-geometry-msgs"
   [sensor_msgs]="ros-sensor-msgs python3-sensor-msgs"

@@ -16,15 +16,17 @@
 #    every rostest in tests/ros/ (scripts/run_rostests.sh: two side by side,
 #    then the rate checks alone) and, beside the first ones, a 60 s soak of
 #    the realtime pair (scripts/soak.sh: no non-finite value, both nodes up
-#    to the end).
+#    to the end);
+# 5. builds a clone of HEAD in a fresh catkin workspace with catkin_make
+#    and runs ur5_launch.test from its devel space (scripts/catkin_test.sh).
 #
-# Steps 3 and 4 share one build: the `ci` profile of Cargo.toml (release's
+# Steps 3 to 5 share one build: the `ci` profile of Cargo.toml (release's
 # optimisation without what only the benchmarks need; the same results bit
 # for bit) with the `ros` and `mujoco` features. A failed gate or test does not stop the
 # run: everything runs, and the exit status says whether all passed. At the
 # end it prints each phase's time and outcome.
 #
-# TSC_SKIP_ROS=1 skips step 4 and the ROS part of steps 1-3 (the build is
+# TSC_SKIP_ROS=1 skips steps 4 and 5 and the ROS part of steps 1-3 (the build is
 # then without `ros`). With CI=true, a test that needs example-robot-data
 # fails when it is missing instead of skipping.
 set -euo pipefail
@@ -179,5 +181,14 @@ soak() {
   return "$rc"
 }
 check "soak, $soak_duration s (its result)" soak || true
+
+# A catkin workspace as a user makes one (a clone of HEAD, catkin_make,
+# devel/setup.bash, ur5_launch.test from there), its Cargo build in this
+# run's target folder with the same profile and features: only this crate
+# is compiled again (the clone's sources), and nothing after this step
+# uses the build.
+check "catkin workspace (scripts/catkin_test.sh)" \
+  env TSC_CATKIN_PROFILE=ci TSC_CATKIN_FEATURES=mujoco TSC_CATKIN_TARGET_DIR="${CARGO_TARGET_DIR:-$repo/target}" \
+  scripts/catkin_test.sh || true
 
 [ "${#failures[@]}" -eq 0 ]
