@@ -14,6 +14,10 @@
 #   scripts/build_ros.sh                  the release build
 #   scripts/build_ros.sh --profile ci     the build scripts/test.sh tests (the
 #                                         links then point into <target>/ci/)
+#   scripts/build_ros.sh --devel DIR      the links in DIR/lib/task_space_control/
+#                                         instead (a catkin workspace's devel
+#                                         space, whose .catkin is catkin's: it is
+#                                         left alone; CMakeLists.txt does this)
 #   scripts/build_ros.sh --features mujoco
 #                                         the nodes with the MuJoCo engine too
 #                                         (after scripts/install_mujoco.sh and
@@ -32,6 +36,7 @@ case "$target" in
   *) target="$PWD/$target" ;;
 esac
 export CARGO_TARGET_DIR="$target"
+caller_dir="$PWD"
 cd "$repo"
 
 # Cargo prints one JSON line per artifact on stdout; compiler messages still
@@ -40,7 +45,21 @@ cd "$repo"
 # --profile=NAME); its binaries are in <target>/NAME (release: release).
 profile=release
 profile_args=(--release)
-args=("$@")
+devel="$target/devel"
+own_devel=1
+args=()
+while [ "$#" -gt 0 ]; do
+  case "$1" in
+    --devel) devel="${2:?build_ros.sh: --devel needs a folder}"; own_devel=0; shift 2; continue ;;
+    --devel=*) devel="${1#--devel=}"; own_devel=0; shift; continue ;;
+  esac
+  args+=("$1")
+  shift
+done
+case "$devel" in
+  /*) ;;
+  *) devel="$caller_dir/$devel" ;;
+esac
 for ((i = 0; i < ${#args[@]}; i++)); do
   case "${args[i]}" in
     --profile) profile="${args[i + 1]:?build_ros.sh: --profile needs a name}"; profile_args=() ;;
@@ -51,7 +70,7 @@ done
 [ "$profile" = dev ] && profile=debug
 
 json="$(cargo build "${profile_args[@]}" --features ros --bins --examples \
-  --message-format=json-render-diagnostics "$@")"
+  --message-format=json-render-diagnostics ${args[@]+"${args[@]}"})"
 
 executables="$(printf '%s\n' "$json" \
   | grep -o '"executable":"[^"]*"' \
@@ -62,15 +81,17 @@ if [ -z "$executables" ]; then
   exit 1
 fi
 
-lib="$target/devel/lib/task_space_control"
+lib="$devel/lib/task_space_control"
 mkdir -p "$lib"
-: > "$target/devel/.catkin"
+if [ "$own_devel" = 1 ]; then
+  : > "$devel/.catkin"
+fi
 # Drop the links of an earlier build (a binary may have been renamed).
 find "$lib" -maxdepth 1 -type l -delete
 
 while IFS= read -r exe; do
   name="$(basename "$exe")"
-  if [ "$exe" -ef "$target/$profile/$name" ]; then
+  if [ "$own_devel" = 1 ] && [ "$exe" -ef "$target/$profile/$name" ]; then
     ln -s "../../../$profile/$name" "$lib/$name"
   else
     ln -s "$exe" "$lib/$name"

@@ -29,6 +29,9 @@
 //!   (and, per window, for its diagnostics).
 //! * [`diagnostics`] — the nodes' `/diagnostics` statuses, one per concern,
 //!   and their thresholds.
+//! * [`master_watch`] — the ROS master gone and back: when to register
+//!   again, what to register and what is stale ([`master_watch::plan`]),
+//!   what the node reports ([`master_watch::MasterStatus`]).
 
 pub mod clock;
 pub mod command;
@@ -37,6 +40,7 @@ pub mod diagnostics;
 pub mod endpoint;
 pub mod input;
 pub mod markers;
+pub mod master_watch;
 pub mod param_sync;
 pub mod reconfigure;
 pub mod settings;

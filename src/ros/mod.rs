@@ -19,6 +19,7 @@
 
 pub mod controller_node;
 pub mod diagnostics;
+pub mod master_link;
 pub mod reconfigure;
 pub mod sim_node;
 pub mod target_handle;
@@ -144,8 +145,16 @@ pub fn private_params() -> Result<BTreeMap<String, Result<String, String>>, Stri
     let p = rosrust::param("~").ok_or_else(|| "cannot resolve the private namespace".to_string())?;
     let value: serde_json::Value = match p.get() {
         Ok(v) => v,
-        // No private parameter at all.
-        Err(_) => return Ok(BTreeMap::new()),
+        // No private parameter at all; or no answer from the master, or a
+        // master that does not know the node yet (restarted): neither must
+        // read as every parameter deleted.
+        Err(e) if !master_link::settled() => {
+            return Err(format!("cannot read the private parameters while the master is away or new: {e}"));
+        }
+        Err(e) => match p.exists() {
+            Ok(false) => return Ok(BTreeMap::new()),
+            _ => return Err(format!("cannot read the private parameters: {e}")),
+        },
     };
     let serde_json::Value::Object(map) = value else {
         return Ok(BTreeMap::new());
@@ -432,7 +441,13 @@ pub fn node_main(node: &str, run: impl FnOnce() -> Result<(), String>) -> std::p
         eprintln!("{node}: cannot start the ROS node: {e}");
         return std::process::ExitCode::FAILURE;
     }
+    // Registers the node again with a master restarted while it runs.
+    let link = master_link::start(node);
+    if let Err(e) = &link {
+        rosrust::ros_warn!("{}: {}; the node will not register again with a restarted master", node, e);
+    }
     let result = run();
+    drop(link);
     if let Err(e) = &result {
         rosrust::ros_err!("{}: {}", node, e);
     }

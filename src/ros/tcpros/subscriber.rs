@@ -93,6 +93,8 @@ pub struct DirectSubscriber<T: Message> {
     pub(super) poll: Poll,
     /// Registered with the master (unregistered on drop).
     registered: bool,
+    /// Registered again with a restarted master (`ros::master_link`).
+    _owned: Option<crate::ros::master_link::Ownership>,
     _msg: PhantomData<fn() -> T>,
 }
 
@@ -108,6 +110,7 @@ impl<T: Message> DirectSubscriber<T> {
         let caller_api = rosrust::uri();
         let master =
             rosrust::api::Master::new(&master_uri, &caller_id, &caller_api).map_err(|e| format!("{topic}: master `{master_uri}`: {e}"))?;
+        let owned = crate::ros::master_link::own_subscription(&topic, &T::msg_type());
         // The first registration here, so that a master that refuses it is
         // an error of the caller rather than a warning of the thread.
         let first =
@@ -122,6 +125,7 @@ impl<T: Message> DirectSubscriber<T> {
         };
         let mut sub = Self::start(topic, check, caller_id, first, lookup, lane)?;
         sub.registered = true;
+        sub._owned = Some(owned);
         Ok(sub)
     }
 
@@ -162,6 +166,7 @@ impl<T: Message> DirectSubscriber<T> {
             check,
             poll: ppoll_fds,
             registered: false,
+            _owned: None,
             _msg: PhantomData,
         })
     }
