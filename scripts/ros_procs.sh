@@ -11,7 +11,8 @@
 # SECONDS, wait_for_publisher TOPIC, fail MESSAGE, start_realtime_pair NAME
 # SECONDS STATS (controller_node, then sim_node in realtime mode for SECONDS
 # writing ~stats_file STATS, both named NAME; pids in $controller, $sim;
-# "${common[@]}" are the params of both).
+# "${common[@]}" are the params of both, "${node_prefix[@]}", if set, a
+# command both run under, e.g. (chrt -f 50)).
 
 # shellcheck source=../setup.bash
 source "$repo/setup.bash"
@@ -133,10 +134,11 @@ kill -0 "$master_pid" || fail "rosmaster exited"
 
 start_realtime_pair() {
   local name=$1 seconds=$2 stats=$3
-  start "controller_$name.log" "$bin/controller_node" "__name:=controller_$name" "${common[@]}"
+  # ${node_prefix[@]}, if set: a command the nodes run under (chrt -f 50).
+  start "controller_$name.log" ${node_prefix[@]+"${node_prefix[@]}"} "$bin/controller_node" "__name:=controller_$name" "${common[@]}"
   controller=$started
   wait_for_publisher /command || fail "controller_node did not advertise /command"
-  start "sim_$name.log" "$bin/sim_node" "__name:=sim_$name" "${common[@]}" _mode:=realtime \
+  start "sim_$name.log" ${node_prefix[@]+"${node_prefix[@]}"} "$bin/sim_node" "__name:=sim_$name" "${common[@]}" _mode:=realtime \
     "_duration:=$seconds" "_stats_file:=$stats"
   sim=$started
 }

@@ -8,7 +8,9 @@
 //!
 //! * [`LOOP`]: cycles missed and late (counts and % of the window's
 //!   cycles), latency p50 / p99 / max ([`LoopWindow`], or the simulator's
-//!   [`CycleStats`](super::cycle_stats::CycleStats) read per window);
+//!   [`CycleStats`](super::cycle_stats::CycleStats) read per window), and
+//!   the loop thread's scheduling (`~realtime_priority`: off, granted, or
+//!   refused with the reason, which WARNs; [`Realtime`]);
 //! * [`TORQUE_LIMITS`]: the joints whose torque saturated, the rate limit,
 //!   τ beyond the URDF efforts while no limit applies;
 //! * [`REFUSALS`]: inputs, steps and parameters refused, by class;
@@ -30,6 +32,7 @@ use std::fmt::Write as _;
 
 use super::cycle_stats::CycleSummary;
 use super::input::Refusals;
+use super::realtime::Realtime;
 use super::watchdog::StaleWatch;
 use crate::control::singularity::Singularity;
 use crate::control::{JointLimitStats, TorqueLimitStats};
@@ -503,6 +506,8 @@ pub struct Diagnostics {
     refusal_totals: Vec<u64>,
     last_refusal: Option<f64>,
     singularity: SingularityWindow,
+    /// What `~realtime_priority` gave the loop (the `loop` status says it).
+    realtime: Realtime,
 }
 
 /// The minima of the singularity measures since the last report, and the
@@ -527,7 +532,14 @@ impl Diagnostics {
             refusal_totals: Vec::new(),
             last_refusal: None,
             singularity: SingularityWindow::default(),
+            realtime: Realtime::Off,
         }
+    }
+
+    /// What `~realtime_priority` gave the loop, reported in every `loop`
+    /// status from now on (a refusal WARNs).
+    pub fn set_realtime(&mut self, realtime: Realtime) {
+        self.realtime = realtime;
     }
 
     /// The loop's window (`latency` says what the latency measures).
@@ -539,7 +551,7 @@ impl Diagnostics {
         let p99 = s.p99_us.unwrap_or(0.0);
         st.level = if missed > th.missed_cycles_error {
             Level::Error
-        } else if missed > th.missed_cycles_warn || p99 > th.latency_warn {
+        } else if missed > th.missed_cycles_warn || p99 > th.latency_warn || self.realtime.refused() {
             Level::Warn
         } else {
             Level::Ok
@@ -560,6 +572,9 @@ impl Diagnostics {
             }
             m
         };
+        if let Some(r) = self.realtime.refusal() {
+            let _ = write!(st.message, "; {r}");
+        }
         let opt = |x: Option<f64>| x.map_or_else(|| "n/a".to_string(), num);
         st.kv("window [s]", num(window));
         st.kv("cycles", s.cycles);
@@ -572,6 +587,8 @@ impl Diagnostics {
         st.kv("latency p50 [us]", opt(s.p50_us));
         st.kv("latency p99 [us]", opt(s.p99_us));
         st.kv("latency max [us]", opt(s.max_us));
+        st.kv(super::realtime::PARAM, self.realtime.scheduling_text());
+        st.kv("memory_locked", self.realtime.memory_text());
         st
     }
 

@@ -32,6 +32,9 @@
 //! * [`master_watch`] — the ROS master gone and back: when to register
 //!   again, what to register and what is stale ([`master_watch::plan`]),
 //!   what the node reports ([`master_watch::MasterStatus`]).
+//! * [`realtime`] — `~realtime_priority`: SCHED_FIFO for the loop thread
+//!   and locked memory, asked for, allowed and reported
+//!   ([`realtime::Realtime`]).
 
 pub mod clock;
 pub mod command;
@@ -42,6 +45,7 @@ pub mod input;
 pub mod markers;
 pub mod master_watch;
 pub mod param_sync;
+pub mod realtime;
 pub mod reconfigure;
 pub mod settings;
 pub mod sim_setup;

@@ -56,6 +56,14 @@
 //! subscribers and publishes `/command` through rosrust's publisher
 //! instead (docs/transport.md).
 //!
+//! `~realtime_priority` N (1…99; 0, the default, is off) runs the loop
+//! thread, and only it, under SCHED_FIFO at priority N and locks the
+//! process's memory (`mlockall`); the outcome (granted, or refused with the
+//! errno) is logged and in the `loop` status of `/diagnostics`
+//! (`ros::realtime`, `node::realtime`). Read once, at the start; a value
+//! that is not a whole number from 0 to 99 is refused by name and off
+//! kept.
+//!
 //! Messages that cannot be used (empty, a missing, unknown or repeated
 //! joint, fields of the wrong length, NaN or Inf, q or q̇ beyond
 //! `~max_joint_position` / `~max_joint_velocity`, 100 rad and 1000 rad/s)
@@ -127,6 +135,7 @@ use crate::node::diagnostics::{Thresholds, Watch};
 use crate::node::endpoint::{ControlEndpoint, Tick};
 use crate::node::input::{Refusals, StateBounds, StepGuard};
 use crate::node::markers::{ee_markers, MARKER_FRAME};
+use crate::node::realtime::RealtimeRequest;
 use crate::node::settings::keep_locked_joints;
 use crate::node::tcpros::{check_joint_state, check_pose_stamped};
 use crate::node::watchdog::StaleWatch;
@@ -171,6 +180,7 @@ const NODE_OPTIONS: &[&str] = &[
     "max_joint_velocity",
     "max_wrench",
     "status_period",
+    "realtime_priority",
 ];
 
 type Params = BTreeMap<String, Result<String, String>>;
@@ -335,6 +345,15 @@ fn input_bounds(params: &Params, out: &mut Outputs) -> (StateBounds, f64, Thresh
     (StateBounds::new(p, v).unwrap_or(d), w, t)
 }
 
+/// `~realtime_priority` for the calling thread, the loop's (called once
+/// everything that starts a thread has started), into `~status` and the
+/// diagnostics.
+fn enter_realtime(request: RealtimeRequest, out: &mut Outputs, diag: &mut ControllerDiagnostics) {
+    let outcome = super::realtime::enter(request, NODE);
+    diag.set_realtime(outcome.clone());
+    out.health.realtime = outcome;
+}
+
 /// Answers `/joint_states` with `/command`.
 fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), String> {
     let params = private_params()?;
@@ -345,6 +364,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let (bounds, _, thresholds) = input_bounds(&reconf.params, &mut out);
     let mut refused = Vec::new();
     let timeout = positive_option(&reconf.params, "state_timeout", DEFAULT_STATE_TIMEOUT, NODE, &mut refused);
+    let priority = super::realtime::request(&reconf.params, NODE, &mut refused);
     for r in &refused {
         out.health.param_refused(r);
     }
@@ -371,6 +391,7 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let origin = Instant::now();
     // Waits no longer than the watchdog's resolution needs.
     let block = Duration::from_secs_f64((timeout / 2.0).clamp(1e-3, 0.02));
+    enter_realtime(priority, &mut out, &mut diag);
 
     while rosrust::is_ok() {
         if let Some(msg) = states.recv(spin, block) {
@@ -459,6 +480,11 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", 0.0, NODE).max(0.0) };
     let steps = option_count(&params, "steps", NODE);
     let (bounds, max_wrench, thresholds) = input_bounds(&params, &mut out);
+    let mut refused = Vec::new();
+    let priority = super::realtime::request(&params, NODE, &mut refused);
+    for r in &refused {
+        out.health.param_refused(r);
+    }
     let mut exp = law.experiment(model, config).map_err(|e| e.to_string())?;
     let clock = StepClock::new(exp.sim.config.dt).map_err(|e| e.to_string())?;
     let names = exp.model().joint_names().to_vec();
@@ -488,6 +514,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             std::thread::sleep(Duration::from_millis(10));
         }
     }
+    enter_realtime(priority, &mut out, &mut diag);
     let started = Instant::now();
     let mut k: u64 = 0;
     while rosrust::is_ok() {

@@ -11,6 +11,7 @@ use crate::experiment::ControlSession;
 use crate::node::cycle_stats::CycleStats;
 use crate::node::diagnostics::{Diagnostics, LoopSummary, LoopWindow, RefusalSource, Status, Thresholds, Watch};
 use crate::node::input::Refusals;
+use crate::node::realtime::Realtime;
 use crate::sim::Simulator;
 use crate::trajectory::OrientationReferenceConfig;
 use rosrust_msg::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus, KeyValue};
@@ -127,6 +128,11 @@ impl ControllerDiagnostics {
         })
     }
 
+    /// What `~realtime_priority` gave the loop (in the `loop` status).
+    pub fn set_realtime(&mut self, realtime: Realtime) {
+        self.diag.set_realtime(realtime);
+    }
+
     /// Whether the loop is the in-process simulation's.
     pub fn in_process(&self) -> bool {
         self.in_process
@@ -213,6 +219,11 @@ impl SimDiagnostics {
 
     fn ns(&self, t: Instant) -> u64 {
         u64::try_from(t.saturating_duration_since(self.origin).as_nanos()).unwrap_or(u64::MAX)
+    }
+
+    /// What `~realtime_priority` gave the loop (in the `loop` status).
+    pub fn set_realtime(&mut self, realtime: Realtime) {
+        self.diag.set_realtime(realtime);
     }
 
     /// State `k` goes out now.

@@ -2,7 +2,8 @@
 //! simulator node ([`sim_node`]), the controller node ([`controller_node`],
 //! which also runs a law of the caller's own, [`controller_node::run_with`]),
 //! the nodes' own TCPROS lane ([`tcpros`]), their `/diagnostics`
-//! ([`diagnostics`]), and what they share (below):
+//! ([`diagnostics`]), `~realtime_priority` on their loop thread
+//! ([`realtime`]), and what they share (below):
 //! message conversion, private parameters as text settings, the robot
 //! from `/robot_description`, the display clock, the force arrow. Only ROS
 //! plumbing lives here; the logic is in the rest of the library
@@ -20,6 +21,7 @@
 pub mod controller_node;
 pub mod diagnostics;
 pub mod master_link;
+pub mod realtime;
 pub mod reconfigure;
 pub mod sim_node;
 pub mod target_handle;

@@ -60,6 +60,14 @@
 //! `~steps` N (or `~duration` s) stops after N steps (publishing state N)
 //! and exits cleanly; without them the simulation runs until shutdown.
 //!
+//! `~realtime_priority` N (1…99; 0, the default, is off) runs the loop
+//! thread, and only it, under SCHED_FIFO at priority N and locks the
+//! process's memory (`mlockall`); the outcome (granted, or refused with the
+//! errno) is logged and in the `loop` status of `/diagnostics`
+//! (`ros::realtime`, `node::realtime`). Read once, at the start; a value
+//! that is not a whole number from 0 to 99 is refused by name and off
+//! kept.
+//!
 //! `~stats_file` PATH (for `scripts/bench_ros.sh`): at the end of the run,
 //! write JSON with the steps, the wall-clock time and steps/s, and the
 //! timing of `node::cycle_stats::CycleStats`: per state, the wall time from
@@ -116,6 +124,7 @@ use crate::node::cycle_stats::CycleStats;
 use crate::node::diagnostics::{is_threshold, Watch};
 use crate::node::input::{Refusals, StateBounds, StepGuard};
 use crate::node::markers::{scene_markers, wrench_arrow, MARKER_FRAME};
+use crate::node::realtime::Realtime;
 use crate::node::sim_setup::{SimSetup, SIM_SETTINGS};
 use crate::node::tcpros::check_joint_state;
 use crate::node::watchdog::Watchdog;
@@ -150,6 +159,7 @@ const NODE_OPTIONS: &[&str] = &[
     "max_joint_position",
     "max_joint_velocity",
     "status_period",
+    "realtime_priority",
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -344,6 +354,8 @@ struct SimHealth {
     refused_steps: u64,
     last_refused_step: Option<String>,
     holding: bool,
+    /// What `~realtime_priority` gave the loop.
+    realtime: Realtime,
 }
 
 impl Sim {
@@ -478,6 +490,8 @@ impl Sim {
             "inputs_refused": self.health.inputs,
             "params_refused": self.health.params_refused,
             "actuators": self.sim.actuators().stats(),
+            "realtime_priority": self.health.realtime.scheduling_text(),
+            "memory_locked": self.health.realtime.memory_text(),
         });
         if let Err(e) = self.status.send(StringMsg { data: json.to_string() }) {
             rosrust::ros_warn_throttle!(5.0, "{}: cannot publish ~status: {}", NODE, e);
@@ -756,6 +770,7 @@ fn run() -> Result<(), String> {
         rosrust::ros_err!("{}: {}", NODE, e);
     }
     let opts = read_options(&params, setup.sim.dt, &mut params_refused);
+    let realtime_request = super::realtime::request(&params, NODE, &mut params_refused);
     let diag = SimDiagnostics::new(&model.name, thresholds(&params, NODE, &mut params_refused), setup.sim.dt)?;
     // The arm's actuators saturate by default in realtime mode (a real
     // arm's), not in lockstep (the lab's runs, equal to the offline runner).
@@ -826,6 +841,10 @@ fn run() -> Result<(), String> {
         contact,
         diag,
     };
+    // Everything that starts a thread has started: the loop thread alone
+    // gets the real-time policy.
+    s.health.realtime = super::realtime::enter(realtime_request, NODE);
+    s.diag.set_realtime(s.health.realtime.clone());
     s.status("started", &opts);
     let result = match opts.mode {
         Mode::Lockstep => lockstep(&mut s, &opts, &mut commands),
@@ -849,6 +868,8 @@ fn run() -> Result<(), String> {
             "torque_limits": s.sim.config.torque_limits.to_string(),
             "actuators": s.sim.actuators().stats(),
             "non_finite_states": non_finite,
+            "realtime_priority": s.health.realtime.scheduling_text(),
+            "memory_locked": s.health.realtime.memory_text(),
         });
         write_stats(&b.path, &stats, NODE);
     }

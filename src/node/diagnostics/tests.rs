@@ -51,6 +51,32 @@ fn the_loop_warns_above_the_missed_share_and_the_latency_and_errs_above_the_erro
 }
 
 #[test]
+fn the_loop_says_what_realtime_priority_gave_and_warns_when_it_was_refused() {
+    use crate::node::realtime::{Realtime, SysError};
+    let mut d = Diagnostics::new(Thresholds::default());
+    let good = summary(1000, 0, 100.0);
+    let s = d.loop_status(&good, 1.0, "x");
+    assert_eq!(
+        (s.level, s.value("realtime_priority"), s.value("memory_locked")),
+        (Level::Ok, Some("off"), Some("no (realtime_priority off)"))
+    );
+
+    d.set_realtime(Realtime::Applied { priority: 50, scheduling: Ok(()), memory_lock: Ok(()) });
+    let s = d.loop_status(&good, 1.0, "x");
+    assert_eq!((s.level, s.value("realtime_priority"), s.value("memory_locked")), (Level::Ok, Some("granted 50"), Some("yes")));
+    assert!(!s.message.contains("refused"), "{}", s.message);
+
+    let eperm = SysError { call: "sched_setscheduler", name: "EPERM".into(), text: "Operation not permitted".into() };
+    d.set_realtime(Realtime::Applied { priority: 50, scheduling: Err(eperm), memory_lock: Ok(()) });
+    let s = d.loop_status(&good, 1.0, "x");
+    assert_eq!(s.level, Level::Warn, "a refused priority warns on a loop that misses nothing");
+    assert_eq!(s.value("realtime_priority"), Some("refused: Operation not permitted (EPERM)"));
+    assert!(s.message.contains("realtime_priority 50 refused by sched_setscheduler"), "{}", s.message);
+    // An ERROR of the loop stays an ERROR.
+    assert_eq!(d.loop_status(&summary(1000, 200, 100.0), 1.0, "x").level, Level::Error);
+}
+
+#[test]
 fn the_loop_window_keeps_nearest_rank_percentiles_and_starts_again_after_a_report() {
     let mut w = LoopWindow::new(100);
     for k in 1..=100u64 {

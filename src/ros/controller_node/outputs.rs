@@ -2,6 +2,7 @@
 //! topics, `/ee_ref`, `~status`) and the health it reports in `~status`.
 
 use super::*;
+use crate::node::realtime::Realtime;
 use crate::ros::diagnostics::ControllerRefusals;
 use crate::ros::tcpros::{Publisher, Transport};
 
@@ -20,6 +21,8 @@ pub(super) struct Health {
     /// In-process simulation: steps refused (the state kept).
     pub(super) refused_steps: u64,
     pub(super) last_refused_step: Option<String>,
+    /// What `~realtime_priority` gave the loop.
+    pub(super) realtime: Realtime,
 }
 
 impl Health {
@@ -61,6 +64,8 @@ impl Health {
             "params_refused": self.params_refused,
             "refused_steps": self.refused_steps,
             "last_refused_step": self.last_refused_step,
+            "realtime_priority": self.realtime.scheduling_text(),
+            "memory_locked": self.realtime.memory_text(),
         })
     }
 
