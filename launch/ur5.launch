@@ -22,9 +22,14 @@
                       the arm when commands stop
     engine            sim_node's engine (sim:=standalone): lab, or mujoco
                       (MuJoCo on the same URDF; nodes built with
-                      scripts/build_ros.sh --features mujoco)
+                      `scripts/build_ros.sh` with the feature mujoco)
     real_time_factor  lockstep only: at most this many simulated seconds per
                       wall-clock second (0: as fast as the loop goes)
+    realtime_priority both nodes' ~realtime_priority: SCHED_FIFO at this
+                      priority for their loop threads, memory locked; default
+                      50 with mode:=realtime (measured better:
+                      docs/benchmarks.md#real-time-scheduling), 0 (off) in
+                      lockstep, whose loops run as fast as they go
     use_sim_time      nodes (RViz, robot_state_publisher) follow /clock
     rviz              start RViz with rviz/ur5.rviz
     meshes            draw the UR5 with ur_description's meshes
@@ -47,6 +52,7 @@
   <arg name="mode" default="lockstep"/>
   <arg name="engine" default="lab"/>
   <arg name="real_time_factor" default="1.0"/>
+  <arg name="realtime_priority" default="$(eval 50 if mode == 'realtime' else 0)"/>
   <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="true"/>
   <arg name="rviz_conf" default="$(find task_space_control)/rviz/ur5.rviz"/>
@@ -66,6 +72,7 @@
     <param name="mode" type="str" value="$(arg mode)"/>
     <param name="engine" type="str" value="$(arg engine)"/>
     <param name="real_time_factor" type="str" value="$(arg real_time_factor)"/>
+    <param name="realtime_priority" type="str" value="$(arg realtime_priority)"/>
   </node>
 
   <node pkg="task_space_control" type="controller_node" name="controller_node"
@@ -75,6 +82,7 @@
     <param name="sim" type="str" value="$(arg sim)"/>
     <param name="mode" type="str" value="$(arg mode)"/>
     <param name="real_time_factor" type="str" value="$(arg real_time_factor)"/>
+    <param name="realtime_priority" type="str" value="$(arg realtime_priority)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(arg rviz_conf)"/>
