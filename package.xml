@@ -68,6 +68,10 @@
   <test_depend>rosgraph</test_depend>
   <test_depend>rosmaster</test_depend>
   <test_depend>rosservice</test_depend>
+  <!-- the command-line tools the rostests run as a user would -->
+  <test_depend>rostopic</test_depend>
+  <test_depend>rosparam</test_depend>
+  <test_depend>rosnode</test_depend>
   <test_depend>rosdiagnostic</test_depend>
   <test_depend>python3-rospkg</test_depend>
   <test_depend>python3-yaml</test_depend>

@@ -21,8 +21,8 @@
                       wall clock, the last command held, a watchdog holding
                       the arm when commands stop
     engine            sim_node's engine (sim:=standalone): lab, or mujoco
-                      (MuJoCo on the same URDF; nodes built with
-                      scripts/build_ros.sh --features mujoco)
+                      (MuJoCo on the same URDF; the nodes built with the
+                      cargo feature mujoco, see docs/mujoco.md)
     real_time_factor  lockstep only: at most this many simulated seconds per
                       wall-clock second (0: as fast as the loop goes)
     use_sim_time      nodes (RViz, robot_state_publisher) follow /clock

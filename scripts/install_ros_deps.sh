@@ -54,6 +54,10 @@ declare -A debian=(
   [rosgraph]="python3-rosgraph"
   [rosmaster]="python3-rosmaster"
   [rosservice]="python3-rosservice"
+  # rostopic echo, rosparam get, rosnode: what the rostests run as a user
+  [rostopic]="python3-rostopic"
+  [rosparam]="python3-rosparam"
+  [rosnode]="python3-rosnode"
   # the rosdiagnostic Python module (Debian ships no command for it:
   # scripts/rosdiagnostic runs it) and the dateutil it imports
   [rosdiagnostic]="rosdiagnostic python3-dateutil"

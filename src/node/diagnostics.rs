@@ -17,7 +17,9 @@
 //!   velocity limits;
 //! * [`SINGULARITY`] (controller): σ_min and the manipulability of the task
 //!   Jacobian, and for references in Euler angles the conditioning of the
-//!   Euler-rate map ([`crate::control::singularity`]).
+//!   Euler-rate map ([`crate::control::singularity`]);
+//! * [`MASTER`]: the ROS master answering or not, and what the node
+//!   registered again after a restart ([`MasterStatus`]).
 //!
 //! The thresholds are the nodes' private parameters ([`THRESHOLDS`],
 //! [`Thresholds::from_params`]): a value that is not a finite number ≥ 0
@@ -30,6 +32,7 @@ use std::fmt::Write as _;
 
 use super::cycle_stats::CycleSummary;
 use super::input::Refusals;
+use super::master_watch::MasterStatus;
 use super::watchdog::StaleWatch;
 use crate::control::singularity::Singularity;
 use crate::control::{JointLimitStats, TorqueLimitStats};
@@ -46,11 +49,13 @@ pub const WATCHDOG: &str = "watchdog";
 pub const JOINT_LIMITS: &str = "joint limits";
 /// How near the task is to a singularity.
 pub const SINGULARITY: &str = "singularity";
+/// The ROS master, gone and back.
+pub const MASTER: &str = "master";
 
 /// The concerns `controller_node` reports, in its order.
-pub const CONTROLLER_CONCERNS: &[&str] = &[LOOP, TORQUE_LIMITS, REFUSALS, WATCHDOG, JOINT_LIMITS, SINGULARITY];
+pub const CONTROLLER_CONCERNS: &[&str] = &[LOOP, TORQUE_LIMITS, REFUSALS, WATCHDOG, JOINT_LIMITS, SINGULARITY, MASTER];
 /// The concerns `sim_node` reports, in its order.
-pub const SIM_CONCERNS: &[&str] = &[LOOP, TORQUE_LIMITS, REFUSALS, WATCHDOG];
+pub const SIM_CONCERNS: &[&str] = &[LOOP, TORQUE_LIMITS, REFUSALS, WATCHDOG, MASTER];
 
 /// A status level, as diagnostic_msgs/DiagnosticStatus numbers them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -875,6 +880,22 @@ impl Diagnostics {
         st.kv("euler_singularity_warn", num(th.euler_singularity_warn));
         st
     }
+}
+
+/// The node and its ROS master (`m`: the master link's last poll, None
+/// before its first): OK while the master answers and every registration
+/// made again went through; WARN while it does not answer (the node runs
+/// on the connections in place) or a registration failed (tried again).
+pub fn master_status(m: Option<&MasterStatus>) -> Status {
+    let mut st = Status::new(MASTER);
+    let Some(m) = m else {
+        st.message = "the master link has not polled the master yet".into();
+        return st;
+    };
+    st.level = if m.healthy() { Level::Ok } else { Level::Warn };
+    st.message = m.message();
+    st.values = m.key_values();
+    st
 }
 
 #[cfg(test)]

@@ -1,7 +1,8 @@
 //! `/diagnostics` (diagnostic_msgs/DiagnosticArray) of both nodes: the
 //! statuses of [`crate::node::diagnostics`] converted and published every
 //! `~diagnostics_period` s, named `<node>: <concern>`, the robot's name as
-//! hardware_id. The thresholds are the nodes' private parameters, read
+//! hardware_id; the master's status is the master link's
+//! ([`super::master_link::status`]). The thresholds are the nodes' private parameters, read
 //! once at the start ([`thresholds`]).
 
 use std::collections::BTreeMap;
@@ -9,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use crate::experiment::ControlSession;
 use crate::node::cycle_stats::CycleStats;
-use crate::node::diagnostics::{Diagnostics, LoopSummary, LoopWindow, RefusalSource, Status, Thresholds, Watch};
+use crate::node::diagnostics::{master_status, Diagnostics, LoopSummary, LoopWindow, RefusalSource, Status, Thresholds, Watch};
 use crate::node::input::Refusals;
 use crate::sim::Simulator;
 use crate::trajectory::OrientationReferenceConfig;
@@ -172,6 +173,7 @@ impl ControllerDiagnostics {
             self.diag.watchdog_status(&watch),
             self.diag.joint_limits_status(session.joint_limits().stats(), joints),
             self.diag.singularity_status(euler_reference(session)),
+            master_status(super::master_link::status().as_ref()),
         ];
         self.out.publish(&statuses);
     }
@@ -246,6 +248,7 @@ impl SimDiagnostics {
             self.diag.torque_status(actuators.stats(), actuators.limits(), &sim.config.torque_limits.to_string(), joints),
             self.diag.refusals_status(now, &sources, refusals.params.len() as u64, refusals.params.last().map(String::as_str)),
             self.diag.watchdog_status(&watch),
+            master_status(super::master_link::status().as_ref()),
         ];
         self.out.publish(&statuses);
     }

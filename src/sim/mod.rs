@@ -307,6 +307,7 @@ pub struct Simulator {
     sensors: Sensors,
     backend: Backend,
     /// The contact wrench of the last good step (MuJoCo's sensor).
+    #[cfg(feature = "mujoco")]
     wrench: [f64; 6],
 }
 
@@ -371,6 +372,7 @@ impl Simulator {
             actuators,
             refused: 0,
             backend,
+            #[cfg(feature = "mujoco")]
             wrench: [0.0; 6],
         })
     }

@@ -592,7 +592,10 @@ fn run_2_4_writes_the_contact_columns_metrics_and_figure_and_bad_scenes_are_refu
     ok(&["run", "2.4", "--quiet", "--set", "duration=1.5"], Some(&dir));
     let log = std::fs::read_to_string(dir.join("2.4/log.csv")).unwrap();
     let header = log.lines().next().unwrap();
-    assert!(header.ends_with(",tau6,fx_contact,fy_contact,fz_contact,tx_contact,ty_contact,tz_contact"), "{header}");
+    assert!(
+        header.ends_with(",tau6,sigma_min,manipulability,euler_rcond,fx_contact,fy_contact,fz_contact,tx_contact,ty_contact,tz_contact"),
+        "{header}"
+    );
     let m = metrics(&dir, "2.4");
     let fz = m["contact"]["steady_state_force"][2].as_f64().unwrap();
     assert!(fz > 20.0, "the tool presses on the table: {m}");

@@ -248,7 +248,8 @@ fn every_table_renders_a_header_and_a_row_per_entry() {
     assert_eq!(render("settings").lines().count(), 2 + SETTINGS.len());
     // 2 enums, 4 gains × 3 axes, 4 joint gains for the one joint, rho, 3 switches, the rate limit.
     assert_eq!(render("controller_params").lines().count(), 2 + 2 + 12 + 4 + 1 + 3 + 1);
-    assert_eq!(render("sim_params").lines().count(), 2 + 5);
+    // The force (on, magnitude, 3 directions), then the 9 imperfections.
+    assert_eq!(render("sim_params").lines().count(), 2 + 5 + 9);
     assert!(render("controller_params").contains("| `kq_<joint>` | double | 0 – 1e4 |"), "{}", render("controller_params"));
     assert!(!render("controller_params").contains("joint <joint>"), "{}", render("controller_params"));
     assert_eq!(cell("a|b <c> `<d>`"), "a\\|b &lt;c> `<d>`");

@@ -7,14 +7,14 @@ nodes.
   ~euler_singularity_warn is -1, which it must refuse by name):
   * each node publishes about once a second, every concern it reports is
     there with its keys (controller_node: loop, torque limits, refusals,
-    watchdog, joint limits, singularity; sim_node: loop, torque limits,
-    refusals, watchdog), named `<node>: <concern>`, hardware_id `ur5`;
+    watchdog, joint limits, singularity, master; sim_node: loop, torque
+    limits, refusals, watchdog, master), named `<node>: <concern>`, hardware_id `ur5`;
   * after 2.1's sine has stopped (t > 5 s) every level is OK but the
     loops': sim_node's is never OK (latency_warn 0), each loop's level is
     the one its figures and thresholds give (on a loaded machine a loop
     misses cycles), and sim_node steps about 1000 times a second;
     the refused threshold is named in the controller's refusals;
-  * `rosdiagnostic --topic /diagnostics` shows all ten statuses;
+  * `rosdiagnostic --topic /diagnostics` shows all twelve statuses;
   * provoked: a NaN joint state makes the controller's refusals WARN, an
     absurd /command (1e9 N·m) makes sim_node's torque limits WARN
     (saturated by the actuators), and when sim_node stops (its ~steps) the
@@ -42,8 +42,8 @@ from sensor_msgs.msg import JointState
 
 from tsc_rostest import JOINT_NAMES, Collector, stamp_step
 
-CONTROLLER = ["loop", "torque limits", "refusals", "watchdog", "joint limits", "singularity"]
-SIM = ["loop", "torque limits", "refusals", "watchdog"]
+CONTROLLER = ["loop", "torque limits", "refusals", "watchdog", "joint limits", "singularity", "master"]
+SIM = ["loop", "torque limits", "refusals", "watchdog", "master"]
 KEYS = {
     "loop": ["window [s]", "cycles", "missed cycles", "missed cycles [%]", "late cycles", "latency p50 [us]", "latency p99 [us]",
              "latency max [us]"],
@@ -52,6 +52,7 @@ KEYS = {
     "watchdog": [],
     "joint limits": ["states", "beyond position limit per joint", "beyond velocity limit per joint"],
     "singularity": ["task rows", "sigma_min", "sigma_min lowest in window", "manipulability", "euler rate conditioning"],
+    "master": ["master_uri", "connected", "master_pid", "unanswered_for_s", "outages", "new_masters", "registered_again"],
 }
 NAMES = {DiagnosticStatus.OK: "OK", DiagnosticStatus.WARN: "WARN", DiagnosticStatus.ERROR: "ERROR"}
 
@@ -176,6 +177,10 @@ class PairTest(unittest.TestCase):
         self.assertEqual(values(ctl["singularity"])["task rows"], "3")
         self.assertGreater(float(values(ctl["singularity"])["sigma_min"]), 0.02)
         self.assertEqual(values(sim["torque limits"])["torque_limits"], "urdf")
+        for node, st in (("controller_node", ctl), ("sim_node", sim)):
+            m = values(st["master"])
+            self.assertEqual((m["connected"], m["outages"], m["new_masters"]), ("true", "0", "0"), "%s master: %s" % (node, m))
+            self.assertTrue(m["master_uri"].startswith("http://"), m)
 
         # rosdiagnostic shows every status.
         tool = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "rosdiagnostic")

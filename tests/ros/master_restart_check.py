@@ -18,11 +18,13 @@ with the realtime pair and once in lockstep:
    /joint_states by controller_node). Then, as a user would, with commands
    started after the restart: `rostopic echo -n 1 /joint_states` receives,
    `rosparam get /controller_node/kx` shows 400, `dynparam get
-   /controller_node` answers with kx_x 400.
+   /controller_node` answers with kx_x 400, `rostopic echo /diagnostics`
+   shows a master status that is OK with one new master seen.
 4. Realtime only: registrations under the nodes' names that they do not
    have (a publication of sim_node, a service of controller_node, put on
    the new master by this test) are removed, the logs saying so; then the
-   new master is killed for good, and both nodes run on, saying so.
+   new master is killed for good, and both nodes run on, saying so in
+   their logs and on /diagnostics (a `rostopic echo` started before).
 5. The pair never stopped: sim_node ends its run and writes its stats.
    Realtime: the controller answered at least 95 % of the states, no answer
    took a second (how many came later than the next step is timing, not
@@ -210,6 +212,15 @@ class MasterRestartTest(unittest.TestCase):
             code, out = tool(["rosparam", "get", "/sim_node/tcpros_lane/joint_states"])
             self.assertEqual(code, 0, out)
             self.assertIn(sim_uri, out, "sim_node's lane is announced again")
+            # /diagnostics, echoed after the restart: the node's master status
+            # says it answers and that a new master was seen.
+            code, out = tool(["rostopic", "echo", "-n", "1", "/diagnostics"], timeout=20)
+            self.assertEqual(code, 0, "rostopic echo /diagnostics: " + out)
+            doc = next(d for d in yaml.safe_load_all(out) if d)
+            master_st = [st for st in doc["status"] if st["name"].endswith(": master")]
+            self.assertEqual(len(master_st), 1, out)
+            kv = {v["key"]: v["value"] for v in master_st[0]["values"]}
+            self.assertEqual((master_st[0]["level"], kv["connected"], kv["new_masters"]), (0, "true", "1"), out)
 
             if realtime:
                 def stale_gone():
@@ -220,10 +231,14 @@ class MasterRestartTest(unittest.TestCase):
                 self.assertIn("/stale_topic", text(os.path.join(work, "sim.log")), "sim_node did not log the stale publication")
                 self.assertIn("/controller_node/stale_service", text(os.path.join(work, "controller.log")),
                               "controller_node did not log the stale service")
-                # A master that never comes back.
+                # A master that never comes back, /diagnostics echoed from before.
+                echo_path = os.path.join(work, "diagnostics_echo.log")
+                start("diagnostics_echo", ["rostopic", "echo", "/diagnostics"])
+                self.assertTrue(wait_for(lambda: "master_uri" in text(echo_path), 10.0), "rostopic echo /diagnostics got nothing")
                 master.send_signal(signal.SIGKILL)
                 master.wait(5)
                 time.sleep(3.0)
+                self.assertIn("no answer from the ROS master", text(echo_path), "the diagnostics do not say the master is gone")
                 self.assertIsNone(ctl.poll(), "controller_node died when the master went for good")
                 for name in ("sim", "controller"):
                     self.assertIn("does not answer", text(os.path.join(work, name + ".log")),

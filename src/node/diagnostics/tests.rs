@@ -240,3 +240,29 @@ fn thresholds_that_are_negative_or_not_finite_are_refused_by_name() {
     let mut all = Thresholds::default();
     assert!(THRESHOLDS.iter().all(|s| all.field(s.name).is_some()));
 }
+
+#[test]
+fn the_master_status_follows_the_master_gone_and_back() {
+    use crate::node::master_watch::MasterWatch;
+    let st = master_status(None);
+    assert_eq!((st.concern, st.level), (MASTER, Level::Ok));
+    let mut w = MasterWatch::new("http://localhost:11311");
+    w.on_poll(0.0, Ok(41));
+    let st = master_status(Some(w.status()));
+    assert_eq!(st.level, Level::Ok, "{st:?}");
+    assert_eq!((st.value("connected"), st.value("master_pid"), st.value("outages")), (Some("true"), Some("41"), Some("0")));
+    // Two failed polls: lost; the node goes on, WARN, for how long.
+    w.on_poll(0.2, Err("connection refused".into()));
+    w.on_poll(0.4, Err("connection refused".into()));
+    w.on_poll(1.4, Err("connection refused".into()));
+    let st = master_status(Some(w.status()));
+    assert_eq!(st.level, Level::Warn, "{st:?}");
+    assert!(st.message.contains("no answer from the ROS master at http://localhost:11311 for 1.2 s"), "{}", st.message);
+    assert!(st.message.contains("connection refused"), "{}", st.message);
+    assert_eq!((st.value("connected"), st.value("unanswered_for_s"), st.value("outages")), (Some("false"), Some("1.2"), Some("1")));
+    // A new master: connected again, counted.
+    w.on_poll(1.6, Ok(77));
+    let st = master_status(Some(w.status()));
+    assert_eq!(st.level, Level::Ok, "{st:?}");
+    assert_eq!((st.value("master_pid"), st.value("new_masters"), st.value("unanswered_for_s")), (Some("77"), Some("1"), Some("")));
+}
