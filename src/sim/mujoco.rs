@@ -47,7 +47,7 @@
 //!   (the runner stops), never a jump and never a crash.
 
 use mujoco_rs::mujoco_c::{mjContact, mjVERSION_HEADER, mj_version, mjtCone, mjtDisableBit, mjtIntegrator};
-use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtGeomBase, MjtJoint, MjtObjBase, MjtStage, SpecItem};
+use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtGeomBase, MjtJoint, MjtObjBase, MjtSameFrame, MjtStage, SpecItem};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 use super::engine::RobotSource;
@@ -101,6 +101,8 @@ pub(super) struct MujocoEngine {
     /// That body's own inertia as loaded (mass, centre of mass, principal
     /// axes, principal moments), which a payload adds to.
     own: BodyInertia,
+    /// That body's `body_sameframe` as loaded.
+    own_sameframe: MjtSameFrame,
     /// Whether `dof_armature` holds a step's diagonal (else zeros).
     armature_set: bool,
 }
@@ -304,8 +306,19 @@ impl MujocoEngine {
             quat: m.body_iquat()[body],
             moments: m.body_inertia()[body],
         };
-        let mut engine =
-            Self { data: MjData::new(Box::new(m)), contact, sensed, wrench: [0.0; 6], qpos_adr, dof_adr, body, own, armature_set: false };
+        let own_sameframe = m.body_sameframe()[body];
+        let mut engine = Self {
+            data: MjData::new(Box::new(m)),
+            contact,
+            sensed,
+            wrench: [0.0; 6],
+            qpos_adr,
+            dof_adr,
+            body,
+            own,
+            own_sameframe,
+            armature_set: false,
+        };
         // The controlled frame where the controller's model has it, at q = 0.
         let q0 = vec![0.0; model.nq];
         let mut data = Data::new(model);
@@ -341,6 +354,11 @@ impl MujocoEngine {
         m.body_ipos_mut()[self.body] = b.com;
         m.body_iquat_mut()[self.body] = b.quat;
         m.body_inertia_mut()[self.body] = b.moments;
+        // MuJoCo takes a body whose inertia frame was its own frame when it
+        // was compiled (`body_sameframe`) to have its centre of mass at its
+        // origin, whatever `body_ipos` says: the payload's centre of mass
+        // would be ignored. Loaded as it was for no payload, else computed.
+        m.body_sameframe_mut()[self.body] = if mass == 0.0 { self.own_sameframe } else { MjtSameFrame::mjSAMEFRAME_NONE };
     }
 
     /// q̈ into `ddq` (the controller's joint order) at (q, q̇) under the motor
