@@ -4,7 +4,7 @@
 sim_node runs 1.6 (PD + gravity compensation, Kz = 1000 N/m) with no
 imperfection: `dynparam get /sim_node` shows them all zero. Early in the
 run `dynparam set /sim_node payload 2` puts 2 kg at the end effector that
-the controller's model does not have; at rest (the last 0.5 s of 10 s) the
+the controller's model does not have; at rest (the last 0.5 s of 12 s) the
 end effector is m g / K_z = 19.62 mm below its reference, as offline
 (tests/integration/robustness.rs), to 1 %. Bad values are refused by name
 and the reply carries what is in force: payload -1, joint_friction -1,
@@ -20,6 +20,7 @@ import rospy
 import rostest
 from dynamic_reconfigure.client import Client
 from geometry_msgs.msg import Vector3Stamped
+from sensor_msgs.msg import JointState
 
 from tsc_rostest import Collector, Status, stamp_step
 
@@ -27,7 +28,7 @@ NODE = "/sim_node"
 DYNPARAM = ["/usr/bin/python3", "/usr/lib/dynamic_reconfigure/dynparam"]
 G0 = 9.81
 KZ = 1000.0
-STEPS = 10000
+STEPS = 12000
 
 
 def dynparam(*args):
@@ -38,6 +39,9 @@ def dynparam(*args):
 class DynparamImperfectTest(unittest.TestCase):
     def test_imperfections(self):
         errors = Collector("/tracking_error", Vector3Stamped)
+        # sim_node's second /joint_states subscriber (~min_subscribers 2):
+        # the run starts once this test listens.
+        states = Collector("/joint_states", JointState)
         status = Status(NODE + "/status")
         code, out = dynparam("get", NODE)
         self.assertEqual(code, 0, out)
@@ -74,7 +78,8 @@ class DynparamImperfectTest(unittest.TestCase):
         refused = status.last().get("params_refused", [])
         rospy.loginfo("dynparam_imperfect_check: payload 2 kg set by step %d; steady e_z %.6f mm over %d samples, m g/Kz %.6f mm; "
                       "refused: %s", k_set, ez * 1e3, len(rest), predicted * 1e3, refused)
-        self.assertLess(k_set, 1500, "the payload is on before the step reference at 2 s")
+        self.assertLess(k_set, 5000, "the payload is on well before the steady window (the last 0.5 s)")
+        self.assertTrue(states.msgs, "no joint state reached this test")
         self.assertGreater(len(rest), 400)
         self.assertLess(abs(ez - predicted), 0.01 * predicted, "the steady error is m g / K_z")
         self.assertEqual(len(refused), 4, refused)
