@@ -106,12 +106,12 @@ pub fn scene_markers(scene: &Scene) -> Vec<MarkerSpec> {
         .collect()
 }
 
-/// How many metres of arrow a newton of contact force draws (the external
-/// force's `/arrow` draws 1/100: a contact force is smaller).
-pub const WRENCH_ARROW_SCALE: f64 = 1.0 / 50.0;
+/// How many metres of arrow a newton of contact force draws: 1/200, so
+/// that the 56 N of 2.4's press is a 28 cm arrow beside the arm.
+pub const WRENCH_ARROW_SCALE: f64 = 1.0 / 200.0;
 
 /// `/ee_wrench_arrow`: the contact force the sensor at the controlled frame
-/// reads, an orange arrow from the frame's origin p to p + F/50. None when
+/// reads, an orange arrow from the frame's origin p to p + F/200. None when
 /// F = 0 (no contact).
 pub fn wrench_arrow(p: &Vector3<f64>, force: &Vector3<f64>) -> Option<MarkerSpec> {
     if force.norm() == 0.0 {
@@ -143,7 +143,7 @@ mod tests {
         assert!((a.points[1] - Vector3::new(0.1, 0.2, 2.3)).norm() < 1e-12);
         assert!(force_arrow(&p, &Vector3::zeros()).is_none());
         let w = wrench_arrow(&p, &Vector3::new(0.0, 0.0, 50.0)).unwrap();
-        assert!((w.points[1] - Vector3::new(0.1, 0.2, 1.3)).norm() < 1e-12);
+        assert!((w.points[1] - Vector3::new(0.1, 0.2, 0.55)).norm() < 1e-12);
         assert!(wrench_arrow(&p, &Vector3::zeros()).is_none());
     }
 
