@@ -7,7 +7,7 @@
     roslaunch task_space_control ur5.launch exercise:=1.4 mode:=realtime rviz:=false
     roslaunch task_space_control ur5.launch exercise:=3.1 sim:=in_process
     roslaunch task_space_control ur5.launch exercise:=2.3 engine:=mujoco
-    roslaunch task_space_control ur5.launch exercise:=2.4 engine:=mujoco   (press on a table)
+    roslaunch task_space_control ur5.launch exercise:=2.4   (press on a table, on MuJoCo)
 
   Arguments
     exercise          the lab exercise preset to run (1.3 ... 3.6)
@@ -22,7 +22,9 @@
                       the arm when commands stop
     engine            sim_node's engine (sim:=standalone): lab, or mujoco
                       (MuJoCo on the same URDF; the nodes built with the
-                      cargo feature mujoco, see docs/mujoco.md)
+                      cargo feature mujoco, see docs/mujoco.md); empty (the
+                      default): the exercise's, mujoco for the contact
+                      exercises 2.4, 2.5, 3.7, lab for the others
     real_time_factor  lockstep only: at most this many simulated seconds per
                       wall-clock second (0: as fast as the loop goes)
     use_sim_time      nodes (RViz, robot_state_publisher) follow /clock
@@ -45,7 +47,7 @@
   <arg name="controller" default=""/>
   <arg name="sim" default="standalone"/>
   <arg name="mode" default="lockstep"/>
-  <arg name="engine" default="lab"/>
+  <arg name="engine" default=""/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="use_sim_time" default="true"/>
   <arg name="rviz" default="true"/>
@@ -64,7 +66,7 @@
         name="sim_node" output="screen" required="true">
     <param name="exercise" type="str" value="$(arg exercise)"/>
     <param name="mode" type="str" value="$(arg mode)"/>
-    <param name="engine" type="str" value="$(arg engine)"/>
+    <param if="$(eval engine != '')" name="engine" type="str" value="$(arg engine)"/>
     <param name="real_time_factor" type="str" value="$(arg real_time_factor)"/>
   </node>
 
