@@ -29,6 +29,9 @@
 //!   (and, per window, for its diagnostics).
 //! * [`diagnostics`] — the nodes' `/diagnostics` statuses, one per concern,
 //!   and their thresholds.
+//! * [`options`] — the nodes' own private parameters, one table
+//!   ([`options::OPTIONS`]) for what they accept, their defaults and the
+//!   docs.
 //! * [`master_watch`] — the ROS master gone and back: when to register
 //!   again, what to register and what is stale ([`master_watch::plan`]),
 //!   what the node reports ([`master_watch::MasterStatus`]).
@@ -41,6 +44,7 @@ pub mod endpoint;
 pub mod input;
 pub mod markers;
 pub mod master_watch;
+pub mod options;
 pub mod param_sync;
 pub mod reconfigure;
 pub mod settings;

@@ -127,6 +127,7 @@ use crate::node::diagnostics::{Thresholds, Watch};
 use crate::node::endpoint::{ControlEndpoint, Tick};
 use crate::node::input::{Refusals, StateBounds, StepGuard};
 use crate::node::markers::{ee_markers, MARKER_FRAME};
+use crate::node::options::{self, Node};
 use crate::node::settings::keep_locked_joints;
 use crate::node::tcpros::{check_joint_state, check_pose_stamped};
 use crate::node::watchdog::StaleWatch;
@@ -145,33 +146,6 @@ use outputs::{Health, Outputs};
 
 const NODE: &str = "controller_node";
 const DEFAULT_EXERCISE: &str = "2.1";
-/// `~state_timeout` when not given (s).
-const DEFAULT_STATE_TIMEOUT: f64 = 0.05;
-
-/// Options of the node itself; every other private parameter is a setting
-/// of the configuration.
-const NODE_OPTIONS: &[&str] = &[
-    "sim",
-    "simulate",
-    "mode",
-    "target_duration",
-    "display_rate",
-    "error_every",
-    "poll_period",
-    "steps",
-    "real_time_factor",
-    "urdf_file",
-    "min_subscribers",
-    "stats_file",
-    "spin_us",
-    "tcpros_lane",
-    "lanes",
-    "state_timeout",
-    "max_joint_position",
-    "max_joint_velocity",
-    "max_wrench",
-    "status_period",
-];
 
 type Params = BTreeMap<String, Result<String, String>>;
 
@@ -210,8 +184,13 @@ impl Reconfigurer {
     fn start(model: &Model, locked: &[String], period: f64, out: &mut Outputs) -> Result<(Self, ExperimentConfig), String> {
         let params = private_params()?;
         let node_defaults = [("torque_limits".to_string(), default_torque_limits(&params).to_string())].into();
-        let (mut live, mut config, mut refused) =
-            ControllerSettings::start(NODE, model, DEFAULT_EXERCISE, node_defaults, &settings_part(&params, NODE_OPTIONS))?;
+        let (mut live, mut config, mut refused) = ControllerSettings::start(
+            NODE,
+            model,
+            DEFAULT_EXERCISE,
+            node_defaults,
+            &settings_part(&params, options::names(Node::Controller)),
+        )?;
         refused.extend(keep_locked_joints(&mut config, locked));
         for r in &refused {
             rosrust::ros_err!("{}: {}", NODE, r);
@@ -240,7 +219,7 @@ impl Reconfigurer {
             match private_params() {
                 Ok(p) => {
                     self.params = p;
-                    let (n, r) = self.live.from_params(&settings_part(&self.params, NODE_OPTIONS));
+                    let (n, r) = self.live.from_params(&settings_part(&self.params, options::names(Node::Controller)));
                     next = n.or(next);
                     refused.extend(r);
                 }
@@ -265,7 +244,7 @@ impl Reconfigurer {
     }
 
     fn target_duration(&self) -> f64 {
-        let d = option_f64(&self.params, "target_duration", 2.0, NODE);
+        let d = option_f64(&self.params, "target_duration", options::TARGET_DURATION, NODE);
         if d > 0.0 {
             d
         } else {
@@ -324,15 +303,14 @@ fn handle_target(msg: &PoseStamped, session: &mut ControlSession, t: f64, durati
 /// refused by name, defaults kept).
 fn input_bounds(params: &Params, out: &mut Outputs) -> (StateBounds, f64, Thresholds) {
     let mut refused = Vec::new();
-    let d = StateBounds::DEFAULT;
-    let p = positive_option(params, "max_joint_position", d.max_joint_position, NODE, &mut refused);
-    let v = positive_option(params, "max_joint_velocity", d.max_joint_velocity, NODE, &mut refused);
-    let w = positive_option(params, "max_wrench", DEFAULT_MAX_WRENCH, NODE, &mut refused);
+    let p = positive_option(params, "max_joint_position", options::MAX_JOINT_POSITION, NODE, &mut refused);
+    let v = positive_option(params, "max_joint_velocity", options::MAX_JOINT_VELOCITY, NODE, &mut refused);
+    let w = positive_option(params, "max_wrench", options::MAX_WRENCH, NODE, &mut refused);
     let t = thresholds(params, NODE, &mut refused);
     for r in &refused {
         out.health.param_refused(r);
     }
-    (StateBounds::new(p, v).unwrap_or(d), w, t)
+    (StateBounds::new(p, v).unwrap_or(StateBounds::DEFAULT), w, t)
 }
 
 /// Answers `/joint_states` with `/command`.
@@ -340,11 +318,11 @@ fn standalone(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let params = private_params()?;
     let mut out = Outputs::new(&params)?;
     let (mut reconf, config) = Reconfigurer::start(&model, locked, 0.1, &mut out)?;
-    let period = option_f64(&reconf.params, "poll_period", 0.1, NODE);
+    let period = option_f64(&reconf.params, "poll_period", options::POLL_PERIOD, NODE);
     reconf.every = Every::hz(1.0 / period.max(1e-3));
     let (bounds, _, thresholds) = input_bounds(&reconf.params, &mut out);
     let mut refused = Vec::new();
-    let timeout = positive_option(&reconf.params, "state_timeout", DEFAULT_STATE_TIMEOUT, NODE, &mut refused);
+    let timeout = positive_option(&reconf.params, "state_timeout", options::STATE_TIMEOUT, NODE, &mut refused);
     for r in &refused {
         out.health.param_refused(r);
     }
@@ -446,7 +424,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let mut out = Outputs::new(&params)?;
     let (mut reconf, config) = Reconfigurer::start(&model, locked, 0.1, &mut out)?;
     let params = reconf.params.clone();
-    let period = option_f64(&params, "poll_period", 0.1, NODE);
+    let period = option_f64(&params, "poll_period", options::POLL_PERIOD, NODE);
     reconf.every = Every::hz(1.0 / period.max(1e-3));
     let realtime = match option_str(&params, "mode", "lockstep").as_str() {
         "realtime" => true,
@@ -456,7 +434,7 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
             false
         }
     };
-    let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", 0.0, NODE).max(0.0) };
+    let rtf = if realtime { 1.0 } else { option_f64(&params, "real_time_factor", options::REAL_TIME_FACTOR, NODE).max(0.0) };
     let steps = option_count(&params, "steps", NODE);
     let (bounds, max_wrench, thresholds) = input_bounds(&params, &mut out);
     let mut exp = law.experiment(model, config).map_err(|e| e.to_string())?;
@@ -476,12 +454,12 @@ fn in_process(model: Model, locked: &[String], law: &mut Law) -> Result<(), Stri
     let joint_states =
         rosrust::publish::<Exact<JointState>>("/joint_states", 1000).map_err(|e| format!("cannot advertise /joint_states: {e}"))?;
     let clock_pub = rosrust::publish::<Clock>("/clock", 10).map_err(|e| format!("cannot advertise /clock: {e}"))?;
-    let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", 30.0, NODE))?;
+    let mut arrow = ArrowDisplay::new(option_f64(&params, "display_rate", options::DISPLAY_RATE, NODE))?;
     let mut wrench = WrenchInput::new(NODE, max_wrench, out.transport)?;
     let mut targets = Subscriber::<PoseStamped>::new("~target", check_pose_stamped, out.transport)?;
     let mut handle = TargetHandleServer::new(NODE, &exp.session, exp.state.t, out.transport)?;
 
-    let min_subscribers = option_f64(&params, "min_subscribers", 0.0, NODE).max(0.0) as usize;
+    let min_subscribers = option_f64(&params, "min_subscribers", options::CONTROLLER_MIN_SUBSCRIBERS, NODE).max(0.0) as usize;
     if joint_states.subscriber_count() < min_subscribers {
         rosrust::ros_info!("{}: waiting for {} /joint_states subscriber(s)", NODE, min_subscribers);
         while rosrust::is_ok() && joint_states.subscriber_count() < min_subscribers {

@@ -257,7 +257,7 @@ pub struct WrenchInput {
 }
 
 /// `~max_wrench` when not given (N): the lab pushes with 200 N.
-pub const DEFAULT_MAX_WRENCH: f64 = 500.0;
+pub const DEFAULT_MAX_WRENCH: f64 = crate::node::options::MAX_WRENCH;
 
 impl WrenchInput {
     /// Subscribes to `/wrench` over `transport`; forces above `max_wrench`
@@ -462,7 +462,7 @@ pub fn node_main(node: &str, run: impl FnOnce() -> Result<(), String>) -> std::p
 /// to a state usually arrives within tens of µs, and a blocked thread costs
 /// a wake-up (tens of µs on a small VM) per message. Longer spins lose on
 /// two cores: the spinning loops take the CPUs the publishers' threads need.
-pub const SPIN_BEFORE_BLOCKING: Duration = Duration::from_micros(50);
+pub const SPIN_BEFORE_BLOCKING: Duration = Duration::from_micros(crate::node::options::SPIN_US as u64);
 
 /// `~spin_us`: the spin of a lockstep loop in µs; 0 blocks at once. The
 /// default is [`SPIN_BEFORE_BLOCKING`], or 0 when the process may run on one

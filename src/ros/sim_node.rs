@@ -116,6 +116,7 @@ use crate::node::cycle_stats::CycleStats;
 use crate::node::diagnostics::{is_threshold, Watch};
 use crate::node::input::{Refusals, StateBounds, StepGuard};
 use crate::node::markers::{scene_markers, wrench_arrow, MARKER_FRAME};
+use crate::node::options::{self, Node};
 use crate::node::sim_setup::{SimSetup, SIM_SETTINGS};
 use crate::node::tcpros::check_joint_state;
 use crate::node::watchdog::Watchdog;
@@ -129,28 +130,6 @@ use rosrust_msg::std_msgs::String as StringMsg;
 use rosrust_msg::visualization_msgs::MarkerArray;
 
 const NODE: &str = "sim_node";
-
-/// Options of the node itself (the rest are the arm's settings).
-const NODE_OPTIONS: &[&str] = &[
-    "mode",
-    "steps",
-    "duration",
-    "display_rate",
-    "min_subscribers",
-    "resend_timeout",
-    "watchdog_timeout",
-    "watchdog_damping",
-    "real_time_factor",
-    "urdf_file",
-    "stats_file",
-    "spin_us",
-    "tcpros_lane",
-    "lanes",
-    "max_wrench",
-    "max_joint_position",
-    "max_joint_velocity",
-    "status_period",
-];
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Mode {
@@ -193,27 +172,28 @@ fn read_options(params: &BTreeMap<String, Result<String, String>>, dt: f64, refu
         }
     }
     let mut positive = |name: &str, default: f64| positive_option(params, name, default, NODE, refused);
-    let display_rate = positive("display_rate", 30.0);
-    let resend_timeout = secs(positive("resend_timeout", 0.25));
-    let watchdog_timeout = positive("watchdog_timeout", 0.1);
+    let display_rate = positive("display_rate", options::DISPLAY_RATE);
+    let resend_timeout = secs(positive("resend_timeout", options::RESEND_TIMEOUT));
+    let watchdog_timeout = positive("watchdog_timeout", options::WATCHDOG_TIMEOUT);
     let max_wrench = positive("max_wrench", DEFAULT_MAX_WRENCH);
-    let status_period = positive("status_period", 1.0);
-    let d = StateBounds::DEFAULT;
-    let bounds =
-        StateBounds::new(positive("max_joint_position", d.max_joint_position), positive("max_joint_velocity", d.max_joint_velocity))
-            .unwrap_or(d);
-    let rtf = option_f64(params, "real_time_factor", 0.0, NODE);
+    let status_period = positive("status_period", options::STATUS_PERIOD);
+    let bounds = StateBounds::new(
+        positive("max_joint_position", options::MAX_JOINT_POSITION),
+        positive("max_joint_velocity", options::MAX_JOINT_VELOCITY),
+    )
+    .unwrap_or(StateBounds::DEFAULT);
+    let rtf = option_f64(params, "real_time_factor", options::REAL_TIME_FACTOR, NODE);
     Options {
         mode,
         steps,
         display_rate,
-        min_subscribers: option_f64(params, "min_subscribers", 1.0, NODE).max(0.0) as usize,
+        min_subscribers: option_f64(params, "min_subscribers", options::SIM_MIN_SUBSCRIBERS, NODE).max(0.0) as usize,
         resend_timeout,
         watchdog_timeout,
         max_wrench,
         status_period,
         bounds,
-        watchdog_damping: option_f64(params, "watchdog_damping", 10.0, NODE).max(0.0),
+        watchdog_damping: option_f64(params, "watchdog_damping", options::WATCHDOG_DAMPING, NODE).max(0.0),
         real_time_factor: if rtf >= 0.0 { rtf } else { 0.0 },
         stats_file: Some(option_str(params, "stats_file", "")).filter(|p| !p.is_empty()),
         spin: option_spin(params, NODE),
@@ -719,11 +699,11 @@ fn run() -> Result<(), String> {
     let params = private_params()?;
     let mut params_refused = Vec::new();
     for (name, value) in &params {
-        if !SIM_SETTINGS.contains(&name.as_str()) && !NODE_OPTIONS.contains(&name.as_str()) && !is_threshold(name) {
+        if !SIM_SETTINGS.contains(&name.as_str()) && !options::is_option(Node::Sim, name) && !is_threshold(name) {
             let msg = format!(
                 "unknown parameter `{name}` ({value:?}) refused (known: {} {} {})",
                 SIM_SETTINGS.join(" "),
-                NODE_OPTIONS.join(" "),
+                options::names(Node::Sim).join(" "),
                 threshold_names()
             );
             rosrust::ros_err!("{}: {}", NODE, msg);

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use task_space_control::experiment::settings::SETTINGS;
 use task_space_control::experiment::{ExperimentConfig, PRESETS};
 use task_space_control::node::diagnostics::THRESHOLDS;
+use task_space_control::node::options;
 use task_space_control::node::reconfigure::{ArmImperfections, ControllerParams, ExternalForce, ParamSpec, ParamType, ParamValue};
 use task_space_control::sim::SimConfig;
 
@@ -21,12 +22,11 @@ const END: &str = "<!-- end generated -->";
 
 /// The joint name the per-joint parameters are shown with.
 const ANY_JOINT: &str = "<joint>";
-/// sim_node's `~max_wrench` when not given (N): `ros::DEFAULT_MAX_WRENCH`,
-/// which is behind the `ros` feature.
-const DEFAULT_MAX_WRENCH: f64 = 500.0;
+/// sim_node's `~max_wrench` when not given (N).
+const DEFAULT_MAX_WRENCH: f64 = options::MAX_WRENCH;
 
 /// Every generated table, by name, in the order the docs show them.
-const TABLES: &[&str] = &["exercises", "settings", "controller_params", "sim_params", "diagnostics_thresholds"];
+const TABLES: &[&str] = &["exercises", "settings", "controller_params", "sim_params", "diagnostics_thresholds", "node_options"];
 
 fn render(name: &str) -> String {
     match name {
@@ -42,6 +42,7 @@ fn render(name: &str) -> String {
             params(&specs)
         }
         "diagnostics_thresholds" => thresholds(),
+        "node_options" => node_options(),
         _ => unreachable!("no table `{name}`"),
     }
 }
@@ -104,6 +105,16 @@ fn thresholds() -> String {
     for t in THRESHOLDS {
         let default = if t.unit.is_empty() { number(t.default) } else { format!("{} {}", number(t.default), t.unit) };
         writeln!(out, "| {} | {} | {} | {} |", code(&format!("~{}", t.name)), t.nodes, default, cell(t.what)).unwrap();
+    }
+    out
+}
+
+/// The nodes' own options: name, node, default, what.
+fn node_options() -> String {
+    let mut out = String::from("| param | node | default | what |\n|---|---|---|---|\n");
+    for o in options::OPTIONS {
+        writeln!(out, "| {} | {} | {} | {} |", code(&format!("~{}", o.name)), o.nodes.label(), cell(&o.default.show()), cell(o.what))
+            .unwrap();
     }
     out
 }
@@ -250,6 +261,7 @@ fn every_table_renders_a_header_and_a_row_per_entry() {
     assert_eq!(render("controller_params").lines().count(), 2 + 2 + 12 + 4 + 1 + 3 + 1);
     // The force (on, magnitude, 3 directions), then the 9 imperfections.
     assert_eq!(render("sim_params").lines().count(), 2 + 5 + 9);
+    assert_eq!(render("node_options").lines().count(), 2 + options::OPTIONS.len());
     assert!(render("controller_params").contains("| `kq_<joint>` | double | 0 – 1e4 |"), "{}", render("controller_params"));
     assert!(!render("controller_params").contains("joint <joint>"), "{}", render("controller_params"));
     assert_eq!(cell("a|b <c> `<d>`"), "a\\|b &lt;c> `<d>`");

@@ -98,7 +98,7 @@ impl Outputs {
         let adv = |e: rosrust::error::Error, t: &str| format!("cannot advertise {t}: {e}");
         let mut status = rosrust::publish::<StringMsg>("~status", 10).map_err(|e| adv(e, "~status"))?;
         status.set_latching(true);
-        let every = option_f64(params, "error_every", 10.0, NODE);
+        let every = option_f64(params, "error_every", options::ERROR_EVERY, NODE);
         let transport = option_transport(params, NODE);
         Ok(Self {
             command: Publisher::new("/command", 100, transport)?,
@@ -107,11 +107,11 @@ impl Outputs {
             orientation: rosrust::publish("/orientation_error", 1000).map_err(|e| adv(e, "/orientation_error"))?,
             ee_ref: rosrust::publish("/ee_ref", 10).map_err(|e| adv(e, "/ee_ref"))?,
             status,
-            markers: Every::hz(option_f64(params, "display_rate", 30.0, NODE)),
+            markers: Every::hz(option_f64(params, "display_rate", options::DISPLAY_RATE, NODE)),
             error_every: if every >= 1.0 { every as u64 } else { 1 },
             ticks: 0,
             health: Health::default(),
-            periodic: Every::hz(1.0 / option_f64(params, "status_period", 1.0, NODE).max(1e-3)),
+            periodic: Every::hz(1.0 / option_f64(params, "status_period", options::STATUS_PERIOD, NODE).max(1e-3)),
             reported: (0, 0, 0, false, 0),
         })
     }
