@@ -35,16 +35,9 @@ impl RobustnessArgs {
     /// The exercises in order, `all` (or none given) expanded to every
     /// preset.
     pub fn exercise_names(&self) -> Vec<String> {
-        let mut names = Vec::new();
-        for e in &self.exercises {
-            if e == "all" {
-                names.extend(preset_names().iter().map(|s| s.to_string()));
-            } else {
-                names.push(e.clone());
-            }
-        }
+        let names = super::run::expand_all(&self.exercises);
         if names.is_empty() {
-            names = preset_names().iter().map(|s| s.to_string()).collect();
+            return preset_names().iter().map(|s| s.to_string()).collect();
         }
         names
     }

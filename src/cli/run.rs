@@ -72,16 +72,21 @@ fn set_arg(assignment: &str) -> std::result::Result<String, String> {
 impl RunArgs {
     /// The exercises in order, `all` expanded to every preset.
     pub fn exercise_names(&self) -> Vec<String> {
-        let mut names = Vec::new();
-        for e in &self.exercises {
-            if e == "all" {
-                names.extend(preset_names().iter().map(|s| s.to_string()));
-            } else {
-                names.push(e.clone());
-            }
-        }
-        names
+        expand_all(&self.exercises)
     }
+}
+
+/// `exercises` in order, `all` expanded to every preset.
+pub(crate) fn expand_all(exercises: &[String]) -> Vec<String> {
+    let mut names = Vec::new();
+    for e in exercises {
+        if e == "all" {
+            names.extend(preset_names().iter().map(|s| s.to_string()));
+        } else {
+            names.push(e.clone());
+        }
+    }
+    names
 }
 
 /// Runs every exercise; returns the reports. Every exercise and override is

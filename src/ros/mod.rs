@@ -296,19 +296,27 @@ impl WrenchInput {
     }
 }
 
-/// `/arrow`: the external force as a green arrow at the display rate,
-/// while it is non-zero; one DELETEALL when it goes back to zero.
+/// A force drawn as an arrow at the display rate, while it is non-zero;
+/// one DELETEALL when it goes back to zero: `/arrow` (the external force,
+/// [`ArrowDisplay::new`]) or another topic and marker ([`ArrowDisplay::on`]).
 pub struct ArrowDisplay {
     publisher: rosrust::Publisher<MarkerArray>,
+    topic: &'static str,
+    arrow: fn(&Vector3<f64>, &Vector3<f64>) -> Option<MarkerSpec>,
     every: Every,
     shown: bool,
 }
 
 impl ArrowDisplay {
-    /// Advertises `/arrow`.
+    /// Advertises `/arrow`: the external force, green.
     pub fn new(rate: f64) -> Result<Self, String> {
-        let publisher = rosrust::publish("/arrow", 10).map_err(|e| format!("cannot advertise /arrow: {e}"))?;
-        Ok(Self { publisher, every: Every::hz(rate), shown: false })
+        Self::on("/arrow", rate, force_arrow)
+    }
+
+    /// Advertises `topic`, drawing a force at a point with `arrow`.
+    pub fn on(topic: &'static str, rate: f64, arrow: fn(&Vector3<f64>, &Vector3<f64>) -> Option<MarkerSpec>) -> Result<Self, String> {
+        let publisher = rosrust::publish(topic, 10).map_err(|e| format!("cannot advertise {topic}: {e}"))?;
+        Ok(Self { publisher, topic, arrow, every: Every::hz(rate), shown: false })
     }
 
     /// Draws `force` acting at the point `position()` (called only when a
@@ -320,7 +328,7 @@ impl ArrowDisplay {
                 return;
             }
             let Some(p) = position() else { return };
-            let Some(spec) = force_arrow(&p, force) else { return };
+            let Some(spec) = (self.arrow)(&p, force) else { return };
             self.shown = true;
             marker_array(&[spec], stamp)
         } else if self.shown {
@@ -330,7 +338,7 @@ impl ArrowDisplay {
             return;
         };
         if let Err(e) = self.publisher.send(msg) {
-            rosrust::ros_warn_throttle!(5.0, "cannot publish /arrow: {}", e);
+            rosrust::ros_warn_throttle!(5.0, "cannot publish {}: {}", self.topic, e);
         }
     }
 }

@@ -270,9 +270,7 @@ struct Sim {
 /// the contact force as an arrow on `/ee_wrench_arrow` at `~display_rate`.
 struct ContactDisplay {
     wrench: rosrust::Publisher<WrenchStamped>,
-    arrow: rosrust::Publisher<MarkerArray>,
-    every: Every,
-    shown: bool,
+    arrow: ArrowDisplay,
     /// Kept so that `/scene` stays advertised (latched).
     _scene: rosrust::Publisher<MarkerArray>,
 }
@@ -280,7 +278,7 @@ struct ContactDisplay {
 impl ContactDisplay {
     fn new(scene: &crate::sim::Scene, rate: f64) -> Result<Self, String> {
         let wrench = rosrust::publish("/ee_wrench", 100).map_err(|e| format!("cannot advertise /ee_wrench: {e}"))?;
-        let arrow = rosrust::publish("/ee_wrench_arrow", 10).map_err(|e| format!("cannot advertise /ee_wrench_arrow: {e}"))?;
+        let arrow = ArrowDisplay::on("/ee_wrench_arrow", rate, wrench_arrow)?;
         let mut boxes = rosrust::publish::<MarkerArray>("/scene", 1).map_err(|e| format!("cannot advertise /scene: {e}"))?;
         boxes.set_latching(true);
         let specs = scene_markers(scene);
@@ -289,7 +287,7 @@ impl ContactDisplay {
                 rosrust::ros_warn!("{}: cannot publish /scene: {}", NODE, e);
             }
         }
-        Ok(Self { wrench, arrow, every: Every::hz(rate), shown: false, _scene: boxes })
+        Ok(Self { wrench, arrow, _scene: boxes })
     }
 
     /// The sensor's reading `w` (force, moment; world) in the step that led
@@ -304,23 +302,7 @@ impl ContactDisplay {
                 rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /ee_wrench: {}", NODE, e);
             }
         }
-        let force = Vector3::new(w[0], w[1], w[2]);
-        let msg = if force.norm() > 0.0 {
-            if !self.every.due() && self.shown {
-                return;
-            }
-            let Some(spec) = position().and_then(|p| wrench_arrow(&p, &force)) else { return };
-            self.shown = true;
-            marker_array(&[spec], stamp)
-        } else if self.shown {
-            self.shown = false;
-            delete_all(stamp)
-        } else {
-            return;
-        };
-        if let Err(e) = self.arrow.send(msg) {
-            rosrust::ros_warn_throttle!(5.0, "{}: cannot publish /ee_wrench_arrow: {}", NODE, e);
-        }
+        self.arrow.update(stamp, &Vector3::new(w[0], w[1], w[2]), position);
     }
 }
 
