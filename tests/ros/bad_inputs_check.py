@@ -24,7 +24,8 @@ its class, and a warning or error on /rosout from that node naming it):
  commands to the simulator (/command)
   13 NaN effort                 non_finite
   14 absurd effort (1e9 N·m)    accepted, saturated by the actuators
-                                (actuators.saturated_steps)
+                                (actuators.saturated_steps); sent in
+                                bursts, the controller's commands beside
  parameters of the controller (rosparam set)
   15 kx = "nan"                 refused, named
   16 kx = NaN (an XML-RPC double)
@@ -180,8 +181,18 @@ class BadInputsTest(unittest.TestCase):
         absurd.effort = [1e9] * 6
         sat = lambda e: sum(count(e, "actuators", "saturated_steps") or [0])
         before = sat(self.sim.last() or {})
-        self.cmd.publish(absurd)
-        e = self.sim.wait(lambda e: sat(e) > before, 6.0)
+        # sim_node steps on the latest command it holds, and the controller's
+        # next one may replace a single absurd command before any step takes
+        # it (seen on a loaded CI machine): a burst of 10, 2 ms apart (short, so
+        # the arm is not flung), again until the actuators count a saturation.
+        e = None
+        for _ in range(5):
+            for _ in range(10):
+                self.cmd.publish(absurd)
+                time.sleep(0.002)
+            e = self.sim.wait(lambda e: sat(e) > before, 1.5)
+            if e is not None:
+                break
         self.assertIsNotNone(e, "an absurd command was not saturated by the actuators")
         self.assertEqual(e["torque_limits"], "urdf")
         self.logged(SIM, (Log.WARN,), "saturated")

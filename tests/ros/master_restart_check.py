@@ -28,10 +28,12 @@ with the realtime pair and once in lockstep:
 5. The pair never stopped: sim_node ends its run and writes its stats.
    Realtime: the controller answered at least 95 % of the states, no answer
    took a second (how many came later than the next step is timing, not
-   connectivity: a starting rosmaster loads the 2 cores, so it is only
-   bounded loosely, 25 %). Lockstep: every step done, none waited a second,
-   the run took its simulated time at real_time_factor 1 (+ 3 s).
-   The runs last long enough (18 s, 22 s) for every check to find the nodes
+   connectivity: the rosmaster, rostopic, rosparam and dynparam this test
+   starts during the 18 s load the 2 cores, so it is only bounded loosely:
+   fewer than half, against 1.6 % here and 25.7 % on one CI machine; a
+   controller whose every answer came a step late would be caught).
+   Lockstep: every step done, none waited a second, the run took its
+   simulated time at real_time_factor 1 (+ 3 s). The runs last long enough (18 s, 22 s) for every check to find the nodes
    still running.
 """
 import ast
@@ -258,7 +260,7 @@ class MasterRestartTest(unittest.TestCase):
                 self.assertEqual(s["steps"], 18000)
                 answered = c["answered"] / max(c["steps"], 1)
                 self.assertGreaterEqual(answered, 0.95, "the controller stopped answering during or after the outage")
-                self.assertLess(c["missed_commands"] / max(c["steps"], 1), 0.25, "most commands came too late for their step")
+                self.assertLess(c["missed_commands"] / max(c["steps"], 1), 0.5, "most commands came too late for their step")
             else:
                 self.assertEqual(s["steps"], 22000)
                 self.assertLess(s["wall_s"], 22.0 + 3.0, "the lockstep run stalled")

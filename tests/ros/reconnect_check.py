@@ -6,7 +6,8 @@
 2. Kills it with SIGKILL: it unregisters nothing, and its lane parameter
    (/controller_node/tcpros_lane/command) stays behind, naming a dead node.
 3. Checks that sim_node waits: within 1 s, no state more than one step past
-   the last one answered (or one it answered that this node did not see),
+   the last one answered (or up to three it answered that this node did not
+   see),
    and no new state in the second after.
 4. Starts a new controller_node under the same name and waits until the run
    is 800 steps further.
@@ -56,13 +57,14 @@ class ReconnectTest(unittest.TestCase):
             # The last command may also never reach this collector: sim_node
             # takes /command over its lane, this collector through the
             # controller's rosrust publisher, whose thread a SIGKILL can stop
-            # before it writes (seen on a loaded machine: state 819, last
-            # command collected 817). So sim_node may be one command ahead of
-            # what was collected, and the claim itself is checked directly:
-            # with no controller, the states stop.
+            # before it writes (seen on loaded machines: state 819, last
+            # command collected 817; state 1107, collected 1104). So sim_node
+            # may be a few commands ahead of what was collected (bounded
+            # here by 3), and the claim itself is checked directly: with no
+            # controller, the states stop.
             killed_at = max(stamp_step(m.header.stamp) for m in commands.snapshot())
             waiting = max(stamp_step(m.header.stamp) for m in states.snapshot())
-            self.assertLessEqual(waiting, killed_at + 2, "sim_node stepped on without commands (%d after %d)" % (waiting, killed_at))
+            self.assertLessEqual(waiting, killed_at + 4, "sim_node stepped on without commands (%d after %d)" % (waiting, killed_at))
             rospy.sleep(1.0)
             still = max(stamp_step(m.header.stamp) for m in states.snapshot())
             self.assertEqual(still, waiting, "sim_node stepped on without a controller (%d, then %d a second later)" % (waiting, still))
