@@ -33,7 +33,8 @@
 #                      loads libmujoco.so from at run time (prepended to
 #                      LD_LIBRARY_PATH); a MUJOCO_DYNAMIC_LINK_DIR already
 #                      set is kept
-# <target> is $CARGO_TARGET_DIR if set, else target/ in this repository.
+# <target> is $CARGO_TARGET_DIR if set, else build/ in this repository (as
+# .cargo/config.toml sets it); the nodes' links are in devel/ here.
 # shellcheck shell=bash
 
 if [ -z "${BASH_VERSION:-}" ]; then
@@ -46,7 +47,7 @@ if [ "${BASH_SOURCE[0]}" = "$0" ]; then
 fi
 
 _tsc_repo="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-_tsc_target="${CARGO_TARGET_DIR:-$_tsc_repo/target}"
+_tsc_target="${CARGO_TARGET_DIR:-$_tsc_repo/build}"
 case "$_tsc_target" in
   /*) ;;
   *) _tsc_target="$PWD/$_tsc_target" ;;
@@ -62,7 +63,7 @@ _tsc_prepend() {
 }
 
 _tsc_prepend ROS_PACKAGE_PATH "$_tsc_repo"
-_tsc_prepend CMAKE_PREFIX_PATH "$_tsc_target/devel"
+_tsc_prepend CMAKE_PREFIX_PATH "$_tsc_repo/devel"
 
 if _tsc_robot_data="$("$_tsc_repo/scripts/install_robot_data.sh" --print 2> /dev/null)" && [ -n "$_tsc_robot_data" ]; then
   _tsc_prepend ROS_PACKAGE_PATH "$(dirname "$_tsc_robot_data")"
@@ -86,7 +87,7 @@ if [ -z "${ROS_IP:-}" ] && [ -z "${ROS_HOSTNAME:-}" ]; then
 fi
 export ROS_HOME="${ROS_HOME:-$_tsc_target/ros_home}"
 
-if [ ! -x "$_tsc_target/devel/lib/task_space_control/sim_node" ]; then
+if [ ! -x "$_tsc_repo/devel/lib/task_space_control/sim_node" ]; then
   echo "setup.bash: the ROS nodes are not built yet; run $_tsc_repo/scripts/build_ros.sh" >&2
 fi
 

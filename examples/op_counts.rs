@@ -7,7 +7,7 @@
 //! ```text
 //! cargo build --release --example op_counts
 //! EXAMPLE_ROBOT_DATA=$(scripts/install_robot_data.sh) valgrind --tool=callgrind \
-//!     --toggle-collect='op_counts::run_nle' target/release/examples/op_counts nle panda 2000
+//!     --toggle-collect='op_counts::run_nle' build/release/examples/op_counts nle panda 2000
 //! ```
 //!
 //! then instructions per call = the `summary:` of the callgrind output / N

@@ -10,7 +10,7 @@
 //! ```text
 //! cargo build --release --features ros --example ros_cartesian_impedance
 //! rosrun task_space_control sim_node _exercise:=3.1 &
-//! target/release/examples/ros_cartesian_impedance __name:=controller_node _exercise:=3.1
+//! build/release/examples/ros_cartesian_impedance __name:=controller_node _exercise:=3.1
 //! ```
 //!
 //! (`scripts/build_ros.sh` builds it and links it for roslaunch as type

@@ -13,7 +13,7 @@
 #   SKIP_RUST=1   do not run cargo bench (reuse the criterion results already there)
 #   SKIP_CPP=1    do not build/run the C++ bench (reuse the last result)
 #   PYTHON        python interpreter with (or to receive) Pinocchio; default python3
-#   CARGO_TARGET_DIR  honoured (default: <repo>/target). The C++ build goes to
+#   CARGO_TARGET_DIR  honoured (default: <repo>/build). The C++ build goes to
 #                 $CARGO_TARGET_DIR/bench_pinocchio; NATIVE=1 Rust builds to
 #                 $CARGO_TARGET_DIR/native, so neither flavour rebuilds the other.
 #
@@ -27,7 +27,7 @@ PYTHON="${PYTHON:-python3}"
 NATIVE="${NATIVE:-0}"
 
 # Target dir, absolute (cargo resolves a relative one against the cwd, so do the same).
-TARGET_DIR="${CARGO_TARGET_DIR:-$REPO/target}"
+TARGET_DIR="${CARGO_TARGET_DIR:-$REPO/build}"
 case "$TARGET_DIR" in /*) ;; *) TARGET_DIR="$PWD/$TARGET_DIR" ;; esac
 # NATIVE=1 builds go elsewhere, so switching back and forth rebuilds nothing.
 if [ "$NATIVE" = 1 ]; then

@@ -21,7 +21,7 @@
 #   SKIP_MEMORY=1     skip the memory table
 #   PY_REPEAT=N       Python runs per exercise, the best is kept (default 5)
 #   PYTHON            interpreter with Pinocchio (pin==4.1.0); default python3
-#   CARGO_TARGET_DIR  honoured (default: <repo>/target)
+#   CARGO_TARGET_DIR  honoured (default: <repo>/build)
 set -euo pipefail
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -30,7 +30,7 @@ PYTHON="${PYTHON:-python3}"
 PY_REPEAT="${PY_REPEAT:-5}"
 EXERCISES="2.1 3.6"
 
-TARGET_DIR="${CARGO_TARGET_DIR:-$REPO/target}"
+TARGET_DIR="${CARGO_TARGET_DIR:-$REPO/build}"
 case "$TARGET_DIR" in /*) ;; *) TARGET_DIR="$PWD/$TARGET_DIR" ;; esac
 
 # ---------------------------------------------------------------- Rust

@@ -2,14 +2,16 @@
 # Build the ROS nodes and the examples (release, `ros` feature) and refresh
 # the catkin-style folder roslaunch and rostest take them from:
 #
-#   <target>/devel/.catkin                      empty marker: a catkin workspace
-#   <target>/devel/lib/task_space_control/NAME  -> ../../../release/NAME
-#                                                  (examples: ../release/examples/NAME)
+#   devel/.catkin                      empty marker: a catkin workspace
+#   devel/lib/task_space_control/NAME  -> ../../../build/release/NAME
+#                                         (examples: build/release/examples/NAME)
 #
-# `source setup.bash` puts <target>/devel on CMAKE_PREFIX_PATH; roslaunch
-# looks in <ws>/lib/<pkg>/ of such workspaces before it searches the package
-# folder, so `<node pkg="task_space_control" type="sim_node">` always runs
-# the binary built here, never a stale target/debug one.
+# `source setup.bash` puts devel/ on CMAKE_PREFIX_PATH; roslaunch and rosrun
+# look in <ws>/lib/<pkg>/ of such workspaces, so `<node pkg="task_space_control"
+# type="sim_node">` and `rosrun task_space_control sim_node` run the binary
+# built here. Cargo's target folder is build/ (.cargo/config.toml), which
+# rosrun's search of the package folder skips: it finds each node once, never
+# a stale build/debug one.
 #
 #   scripts/build_ros.sh                  the release build
 #   scripts/build_ros.sh --profile ci     the build scripts/test.sh tests (the
@@ -23,14 +25,15 @@
 #                                         (after scripts/install_mujoco.sh and
 #                                         `source setup.bash`)
 #
-# <target> is $CARGO_TARGET_DIR, or target/ in the repository.
+# <target> is $CARGO_TARGET_DIR, or build/ in the repository (with another
+# one the links are absolute).
 # Extra arguments go to cargo (for example --locked or -j1).
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 # A relative CARGO_TARGET_DIR is relative to the caller's folder, as for cargo.
-target="${CARGO_TARGET_DIR:-$repo/target}"
+target="${CARGO_TARGET_DIR:-$repo/build}"
 case "$target" in
   /*) ;;
   *) target="$PWD/$target" ;;
@@ -45,7 +48,7 @@ cd "$repo"
 # --profile=NAME); its binaries are in <target>/NAME (release: release).
 profile=release
 profile_args=(--release)
-devel="$target/devel"
+devel="$repo/devel"
 own_devel=1
 args=()
 while [ "$#" -gt 0 ]; do
@@ -91,8 +94,8 @@ find "$lib" -maxdepth 1 -type l -delete
 
 while IFS= read -r exe; do
   name="$(basename "$exe")"
-  if [ "$own_devel" = 1 ] && [ "$exe" -ef "$target/$profile/$name" ]; then
-    ln -s "../../../$profile/$name" "$lib/$name"
+  if [ "$own_devel" = 1 ] && [ "$target" -ef "$repo/build" ] && [ "$exe" -ef "$target/$profile/$name" ]; then
+    ln -s "../../../build/$profile/$name" "$lib/$name"
   else
     ln -s "$exe" "$lib/$name"
   fi

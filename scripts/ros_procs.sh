@@ -16,12 +16,12 @@
 
 # shellcheck source=../setup.bash
 source "$repo/setup.bash"
-target="${CARGO_TARGET_DIR:-$repo/target}"
+target="${CARGO_TARGET_DIR:-$repo/build}"
 case "$target" in
   /*) ;;
   *) target="$PWD/$target" ;;
 esac
-bin="$target/devel/lib/task_space_control"
+bin="$repo/devel/lib/task_space_control"
 for b in sim_node controller_node; do
   if [ ! -x "$bin/$b" ]; then
     echo "${tsc_script:-ros}: $bin/$b missing; run scripts/build_ros.sh" >&2

@@ -41,7 +41,7 @@ fi
 # shellcheck source=../setup.bash
 source "$repo/setup.bash"
 
-target="${CARGO_TARGET_DIR:-$repo/target}"
+target="${CARGO_TARGET_DIR:-$repo/build}"
 case "$target" in
   /*) ;;
   *) target="$PWD/$target" ;;

@@ -12,7 +12,8 @@
 #    and with the `ros` feature;
 # 3. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner, the nodes' logic), which need no ROS;
-# 4. links the ROS nodes of that same build (scripts/build_ros.sh), runs
+# 4. links the ROS nodes of that same build (scripts/build_ros.sh; rosrun
+#    must find each once), runs
 #    every rostest in tests/ros/ (scripts/run_rostests.sh: two side by side,
 #    then the rate checks alone) and, beside the first ones, a 60 s soak of
 #    the realtime pair (scripts/soak.sh: no non-finite value, both nodes up
@@ -163,6 +164,21 @@ fi
 # features: nothing is compiled again), linked for roslaunch.
 must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}" --features mujoco
 
+# rosrun from the repository finds each node once, the link in devel/ (a
+# second copy in the package folder makes it ask which one to run).
+rosrun_once() {
+  local n got rc=0
+  for n in sim_node controller_node task_space_control; do
+    got="$(bash -c 'source setup.bash 2>/dev/null && rosrun --prefix echo task_space_control "$1" </dev/null' _ "$n" 2>&1)"
+    if [ "$got" != "$repo/devel/lib/task_space_control/$n" ]; then
+      echo "rosrun task_space_control $n: wanted $repo/devel/lib/task_space_control/$n, got: $got"
+      rc=1
+    fi
+  done
+  return "$rc"
+}
+check "rosrun finds each node once" rosrun_once || true
+
 # The soak runs beside the rostests that run side by side (its pass/fail
 # checks are of values and of the nodes staying up, not of timing; its
 # cycle figures are reported with the load average), and the rate checks
@@ -188,7 +204,7 @@ check "soak, $soak_duration s (its result)" soak || true
 # is compiled again (the clone's sources), and nothing after this step
 # uses the build.
 check "catkin workspace (scripts/catkin_test.sh)" \
-  env TSC_CATKIN_PROFILE=ci TSC_CATKIN_FEATURES=mujoco TSC_CATKIN_TARGET_DIR="${CARGO_TARGET_DIR:-$repo/target}" \
+  env TSC_CATKIN_PROFILE=ci TSC_CATKIN_FEATURES=mujoco TSC_CATKIN_TARGET_DIR="${CARGO_TARGET_DIR:-$repo/build}" \
   scripts/catkin_test.sh || true
 
 [ "${#failures[@]}" -eq 0 ]
