@@ -140,10 +140,12 @@ must "MuJoCo library (pip)" mujoco_lib
 must "cargo fetch" cargo fetch --locked
 
 check "cargo fmt --check" cargo fmt --check || true
-check "cargo clippy --all-targets -D warnings" cargo clippy --locked --all-targets -- -D warnings || true
-check "cargo clippy --all-targets ${features[*]} -D warnings" cargo clippy --locked --all-targets "${features[@]}" -- -D warnings || true
-check "cargo doc -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps || true
-check "cargo doc ${features[*]} -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps "${features[@]}" || true
+# The gates build with the profile the tests use: what they compile in full
+# (build scripts, proc macros) cargo test then takes as it is.
+check "cargo clippy --all-targets -D warnings" cargo clippy --locked "${profile[@]}" --all-targets -- -D warnings || true
+check "cargo clippy --all-targets ${features[*]} -D warnings" cargo clippy --locked "${profile[@]}" --all-targets "${features[@]}" -- -D warnings || true
+check "cargo doc -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps || true
+check "cargo doc ${features[*]} -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps "${features[@]}" || true
 
 cargo_test() {
   cargo test --locked --no-fail-fast "${profile[@]}" "${features[@]}" && return 0
