@@ -8,7 +8,7 @@
 # freshly emptied ROS_HOME, <target>/rostest/<name>/ (or $TSC_ROSTEST_HOME/<name>/),
 # which keeps its logs, its JUnit XML under test_results/ and rostest's
 # output (rostest.out); and rostest gives each run a master of its own on a
-# free port. So TSC_ROSTEST_JOBS tests (default 2) run side by side, each
+# free port. So TSC_ROSTEST_JOBS tests (default 3) run side by side, each
 # one's output printed whole when it ends. The tests that check rates or
 # wall-clock delays (the list `alone` below) run afterwards one at a time,
 # with nothing beside them: on 2 shared cores a neighbour costs them their
@@ -47,7 +47,7 @@ case "$target" in
   *) target="$PWD/$target" ;;
 esac
 homes="${TSC_ROSTEST_HOME:-$target/rostest}"
-jobs="${TSC_ROSTEST_JOBS:-2}"
+jobs="${TSC_ROSTEST_JOBS:-3}"
 case "$jobs" in
   ''|*[!0-9]*|0) echo "run_rostests.sh: TSC_ROSTEST_JOBS must be a positive whole number, got '$jobs'" >&2; exit 2 ;;
 esac

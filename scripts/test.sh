@@ -14,7 +14,7 @@
 #    the lab's claims, the runner, the nodes' logic), which need no ROS;
 # 4. links the ROS nodes of that same build (scripts/build_ros.sh; rosrun
 #    must find each once), runs
-#    every rostest in tests/ros/ (scripts/run_rostests.sh: two side by side,
+#    every rostest in tests/ros/ (scripts/run_rostests.sh: three side by side,
 #    then the rate checks alone) and, beside the first ones, a 60 s soak of
 #    the realtime pair (scripts/soak.sh: no non-finite value, both nodes up
 #    to the end);
