@@ -13,9 +13,8 @@
 # 3. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner, the nodes' logic), which need no ROS;
 # 4. links the ROS nodes of that same build (scripts/build_ros.sh; rosrun
-#    must find each once), runs
-#    every rostest in tests/ros/ (scripts/run_rostests.sh: three side by side,
-#    then the rate checks alone) and, beside the first ones, a 60 s soak of
+#    must find each once), runs every rostest in tests/ros/
+#    (scripts/run_rostests.sh: three side by side, then the rate checks alone) and, beside the first ones, a 60 s soak of
 #    the realtime pair (scripts/soak.sh: no non-finite value, both nodes up
 #    to the end);
 # 5. builds a clone of HEAD in a fresh catkin workspace with catkin_make
