@@ -14,16 +14,16 @@
 #    the lab's claims, the runner, the nodes' logic), which need no ROS;
 # 4. links the ROS nodes of that same build (scripts/build_ros.sh; rosrun
 #    must find each once), runs every rostest in tests/ros/
-#    (scripts/run_rostests.sh: three side by side, then the rate checks alone) and, beside the first ones, a 60 s soak of
-#    the realtime pair (scripts/soak.sh: no non-finite value, both nodes up
-#    to the end);
+#    (scripts/run_rostests.sh: three side by side, then the rate checks
+#    alone) and, beside the first ones, a 60 s soak of the realtime pair
+#    (scripts/soak.sh: no non-finite value, both nodes up to the end);
 # 5. builds a clone of HEAD in a fresh catkin workspace with catkin_make
 #    and runs ur5_launch.test from its devel space (scripts/catkin_test.sh).
 #
-# Steps 3 to 5 share one build: the `ci` profile of Cargo.toml (release's
-# optimisation without what only the benchmarks need; the same results bit
-# for bit) with the `ros` and `mujoco` features. A failed gate or test does not stop the
-# run: everything runs, and the exit status says whether all passed. At the
+# Steps 2 to 5 share one build: the `ci` profile of Cargo.toml (release's
+# opt-level for this crate, without what only the benchmarks need; the same
+# results bit for bit) with the `ros` and `mujoco` features. A failed gate or
+# test does not stop the run: everything runs, and the exit status says whether all passed. At the
 # end it prints each phase's time and outcome.
 #
 # TSC_SKIP_ROS=1 skips steps 4 and 5 and the ROS part of steps 1-3 (the build is
