@@ -20,11 +20,13 @@
 # 5. builds a clone of HEAD in a fresh catkin workspace with catkin_make
 #    and runs ur5_launch.test from its devel space (scripts/catkin_test.sh).
 #
-# Steps 2 to 5 share one build: the `ci` profile of Cargo.toml (release's
+# Steps 3 to 5 share one build: the `ci` profile of Cargo.toml (release's
 # opt-level for this crate, without what only the benchmarks need; the same
-# results bit for bit) with the `ros` and `mujoco` features. A failed gate or
-# test does not stop the run: everything runs, and the exit status says whether all passed. At the
-# end it prints each phase's time and outcome.
+# results bit for bit) with the `ros` and `mujoco` features. The gates of
+# step 2 use that profile too, so their build scripts and proc macros serve
+# step 3. A failed gate or test does not stop the run: everything runs, and
+# the exit status says whether all passed. At the end it prints each phase's
+# time and outcome.
 #
 # TSC_SKIP_ROS=1 skips steps 4 and 5 and the ROS part of steps 1-3 (the build is
 # then without `ros`). With CI=true, a test that needs example-robot-data
