@@ -27,6 +27,12 @@
 #                          this crate again (the clone's sources are new), and
 #                          its binaries are then the clone's.
 #   TSC_CATKIN_KEEP=1      keep the workspace (its path is printed)
+#   TSC_CATKIN_WS          the workspace folder (new or empty for the build;
+#                          kept). Default: a new temporary folder
+#   TSC_CATKIN_STEP        all (default), build (the clone and catkin_make)
+#                          or checks (the checks, in TSC_CATKIN_WS as a
+#                          `build` step left it): scripts/test.sh builds
+#                          beside the rostests and checks after them
 #
 # Needs Debian's ROS packages with catkin (scripts/install_ros_deps.sh) and
 # cargo. The commits are what is tested: uncommitted changes are not in the
@@ -44,16 +50,27 @@ for tool in catkin_make git cargo rostest rosrun; do
   fi
 done
 
-ws="$(mktemp -d "${TMPDIR:-/tmp}/tsc_catkin_ws.XXXXXX")"
-if [ "${TSC_CATKIN_KEEP:-0}" = 1 ]; then
-  echo "catkin_test.sh: workspace $ws (kept)"
+step="${TSC_CATKIN_STEP:-all}"
+case "$step" in
+  all|build|checks) ;;
+  *) echo "catkin_test.sh: TSC_CATKIN_STEP must be all, build or checks, got '$step'" >&2; exit 2 ;;
+esac
+if [ -n "${TSC_CATKIN_WS:-}" ]; then
+  mkdir -p "$TSC_CATKIN_WS"
+  ws="$(cd "$TSC_CATKIN_WS" && pwd)"
+elif [ "$step" = checks ]; then
+  echo "catkin_test.sh: TSC_CATKIN_STEP=checks needs TSC_CATKIN_WS, the workspace a build step made" >&2
+  exit 2
 else
-  trap 'rm -rf "$ws"' EXIT
+  ws="$(mktemp -d "${TMPDIR:-/tmp}/tsc_catkin_ws.XXXXXX")"
+  if [ "${TSC_CATKIN_KEEP:-0}" = 1 ]; then
+    echo "catkin_test.sh: workspace $ws (kept)"
+  else
+    trap 'rm -rf "$ws"' EXIT
+  fi
 fi
-
-t0=$SECONDS
-git clone --quiet --no-hardlinks "$repo" "$ws/src/task_space_control"
-echo "catkin_test.sh: cloned $(git -C "$ws/src/task_space_control" log -1 --format=%h) into $ws/src"
+# What a build step leaves for the checks: catkin_make's time.
+built="$ws/catkin_make.done"
 
 # A shell as a user's: none of the project's setup.bash (ROS_PACKAGE_PATH,
 # CMAKE_PREFIX_PATH, ROS_HOME) nor a target folder of the repository.
@@ -80,14 +97,29 @@ if [ -n "${TSC_CATKIN_TARGET_DIR:-}" ]; then
   cmake_args+=(-DTSC_CARGO_TARGET_DIR="$(cd "$TSC_CATKIN_TARGET_DIR" && pwd)")
 fi
 
-t1=$SECONDS
-(cd "$ws" && "${clean_env[@]}" catkin_make "${cmake_args[@]}") > "$ws/catkin_make.log" 2>&1 || {
-  tail -n 60 "$ws/catkin_make.log" >&2
-  echo "catkin_test.sh: catkin_make failed (the log: $ws/catkin_make.log)" >&2
-  exit 1
-}
-build_s=$((SECONDS - t1))
-echo "catkin_test.sh: catkin_make took ${build_s} s (profile $profile, features ros${features:+,$features})"
+t0=$SECONDS
+if [ "$step" != checks ]; then
+  if [ -e "$ws/src" ]; then
+    echo "catkin_test.sh: $ws already holds a workspace (src/): give an empty or new TSC_CATKIN_WS" >&2
+    exit 2
+  fi
+  git clone --quiet --no-hardlinks "$repo" "$ws/src/task_space_control"
+  echo "catkin_test.sh: cloned $(git -C "$ws/src/task_space_control" log -1 --format=%h) into $ws/src"
+
+  t1=$SECONDS
+  (cd "$ws" && "${clean_env[@]}" catkin_make "${cmake_args[@]}") > "$ws/catkin_make.log" 2>&1 || {
+    tail -n 60 "$ws/catkin_make.log" >&2
+    echo "catkin_test.sh: catkin_make failed (the log: $ws/catkin_make.log)" >&2
+    exit 1
+  }
+  build_s=$((SECONDS - t1))
+  echo "catkin_test.sh: catkin_make took ${build_s} s (profile $profile, features ros${features:+,$features})"
+  echo "$build_s" > "$built"
+  [ "$step" = build ] && exit 0
+else
+  [ -f "$built" ] || { echo "catkin_test.sh: $ws has no finished catkin_make (run the build step first)" >&2; exit 1; }
+  read -r build_s < "$built"
+fi
 
 t2=$SECONDS
 # shellcheck disable=SC2016 # expanded by the inner shell
@@ -121,4 +153,8 @@ if grep -qi "multiple executables" "$WS/rostest.out"; then
 fi
 echo "catkin_test.sh: rostest task_space_control ur5_launch.test passed from the devel space"
 '
-echo "catkin_test.sh: passed in $((SECONDS - t0)) s (catkin_make ${build_s} s, checks $((SECONDS - t2)) s)"
+if [ "$step" = checks ]; then
+  echo "catkin_test.sh: the checks passed in $((SECONDS - t2)) s (catkin_make took ${build_s} s in the build step)"
+else
+  echo "catkin_test.sh: passed in $((SECONDS - t0)) s (catkin_make ${build_s} s, checks $((SECONDS - t2)) s)"
+fi

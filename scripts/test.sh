@@ -7,9 +7,7 @@
 #    packages and a font for the plots (apt-get, as root or through sudo),
 #    example-robot-data, the UR5's meshes and the Panda (pip), and the
 #    MuJoCo library (pip, scripts/install_mujoco.sh) for the `mujoco` feature;
-# 2. gates: `cargo fmt --check`; clippy on every target with warnings as
-#    errors, and the docs with rustdoc's warnings as errors, each without
-#    and with the `ros` feature;
+# 2. `cargo fmt --check`;
 # 3. runs every Rust test (dynamics against Pinocchio fixtures, identities,
 #    the lab's claims, the runner, the nodes' logic), which need no ROS;
 # 4. links the ROS nodes of that same build (scripts/build_ros.sh; rosrun
@@ -17,20 +15,28 @@
 #    (scripts/run_rostests.sh: three side by side, then the rate checks
 #    alone) and, beside the first ones, a 60 s soak of the realtime pair
 #    (scripts/soak.sh: no non-finite value, both nodes up to the end);
-# 5. builds a clone of HEAD in a fresh catkin workspace with catkin_make
-#    and runs ur5_launch.test from its devel space (scripts/catkin_test.sh).
+# 5. beside the rostests, in a background job at the idle scheduling class
+#    (it takes a core only when the rostests leave one free): builds a
+#    clone of HEAD in a fresh catkin workspace with catkin_make, then the
+#    gates: clippy on every target with warnings as errors, and the docs
+#    with rustdoc's warnings as errors, each without and with the `ros`
+#    feature; after the rostests, runs ur5_launch.test and the other checks
+#    from the workspace's devel space (scripts/catkin_test.sh).
 #
 # Steps 3 to 5 share one build: the `ci` profile of Cargo.toml (release's
 # opt-level for this crate, without what only the benchmarks need; the same
-# results bit for bit) with the `ros` and `mujoco` features. The gates of
-# step 2 use that profile too, so their build scripts and proc macros serve
-# step 3. A failed gate or test does not stop the run: everything runs, and
-# the exit status says whether all passed. At the end it prints each phase's
-# time and outcome.
+# results bit for bit) with the `ros` and `mujoco` features. The gates use
+# that profile too, and take the build scripts and proc macros of step 3 as
+# they are; the catkin build starts from a copy of that build, so it
+# compiles only the clone's crate. A failed gate or test does not stop the
+# run: everything runs, and the exit status says whether all passed. At the
+# end it prints each phase's time and outcome (a background phase's time
+# overlaps the rostests').
 #
-# TSC_SKIP_ROS=1 skips steps 4 and 5 and the ROS part of steps 1-3 (the build is
-# then without `ros`). With CI=true, a test that needs example-robot-data
-# fails when it is missing instead of skipping.
+# TSC_SKIP_ROS=1 skips step 4, the catkin workspace and the ROS part of the
+# rest (the build is then without `ros`; the gates run after cargo test).
+# With CI=true, a test that needs example-robot-data fails when it is
+# missing instead of skipping.
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -87,8 +93,24 @@ check() {
 must() {
   check "$@" || exit 1
 }
+# kill_tree PID: the process and everything it started, children first.
+kill_tree() {
+  local child
+  for child in $(ps -o pid= --ppid "$1" 2>/dev/null); do
+    kill_tree "$child"
+  done
+  kill "$1" 2>/dev/null || true
+}
+beside_pid=
+beside_dir=
 print_phase_times() {
   local status=$? i
+  # A run ended early (a `must` phase failed, or an interrupt) leaves no
+  # background build behind.
+  if [ -n "$beside_pid" ] && kill -0 "$beside_pid" 2>/dev/null; then
+    kill_tree "$beside_pid"
+  fi
+  [ -n "$beside_dir" ] && rm -rf "$beside_dir"
   echo "=== phase times, load average $(uptime | sed 's/.*load average: //') (1, 5, 15 min), $(nproc) cores"
   echo "  wall s   CPU s  result       phase"
   for i in "${!phase_names[@]}"; do
@@ -141,12 +163,6 @@ must "MuJoCo library (pip)" mujoco_lib
 must "cargo fetch" cargo fetch --locked
 
 check "cargo fmt --check" cargo fmt --check || true
-# The gates build with the profile the tests use: what they compile in full
-# (build scripts, proc macros) cargo test then takes as it is.
-check "cargo clippy --all-targets -D warnings" cargo clippy --locked "${profile[@]}" --all-targets -- -D warnings || true
-check "cargo clippy --all-targets ${features[*]} -D warnings" cargo clippy --locked "${profile[@]}" --all-targets "${features[@]}" -- -D warnings || true
-check "cargo doc -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps || true
-check "cargo doc ${features[*]} -D warnings" env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps "${features[@]}" || true
 
 cargo_test() {
   cargo test --locked --no-fail-fast "${profile[@]}" "${features[@]}" && return 0
@@ -157,7 +173,21 @@ cargo_test() {
 }
 check "cargo test (profile ci${features[*]:+, ${features[*]}})" cargo_test || true
 
+# The gates, with the profile the tests use: the build scripts and proc
+# macros they need in full are cargo test's, taken as they are.
+clippy_plain() { cargo clippy --locked "${profile[@]}" --all-targets -- -D warnings; }
+clippy_features() { cargo clippy --locked "${profile[@]}" --all-targets "${features[@]}" -- -D warnings; }
+doc_plain() { env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps; }
+doc_features() { env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps "${features[@]}"; }
+gates=("cargo clippy --all-targets -D warnings" clippy_plain
+  "cargo clippy --all-targets ${features[*]} -D warnings" clippy_features
+  "cargo doc -D warnings" doc_plain
+  "cargo doc ${features[*]} -D warnings" doc_features)
+
 if [ "$ros" = 0 ]; then
+  for ((i = 0; i < ${#gates[@]}; i += 2)); do
+    check "${gates[i]}" "${gates[i + 1]}" || true
+  done
   echo "test.sh: TSC_SKIP_ROS=1, ROS tests skipped"
   [ "${#failures[@]}" -eq 0 ]
   exit
@@ -182,12 +212,84 @@ rosrun_once() {
 }
 check "rosrun finds each node once" rosrun_once || true
 
+# Beside the rostests, in one background job at the idle scheduling class
+# (SCHED_IDLE: a core only when no other process wants it, so the rostests'
+# nodes and rate checks keep theirs; nice 19 where chrt cannot set it), the
+# builds that need no ROS graph: the catkin workspace's catkin_make and the
+# gates. Each is a phase of the table; its output is printed after the
+# rostests.
+target="${CARGO_TARGET_DIR:-$repo/build}"
+case "$target" in
+  /*) ;;
+  *) target="$PWD/$target" ;;
+esac
+beside_dir="$(mktemp -d "${TMPDIR:-/tmp}/test_sh_beside.XXXXXX")"
+catkin_ws="$beside_dir/catkin_ws"
+# A catkin workspace as a user makes one (a clone of HEAD, catkin_make),
+# its Cargo build in a copy of this run's target folder (the same profile
+# and features): only this crate is compiled again (the clone's sources),
+# and the binaries the rostests run stay as they are.
+catkin_build() {
+  mkdir -p "$beside_dir/cargo" && cp -a "$target/ci" "$beside_dir/cargo/" || return
+  env TSC_CATKIN_STEP=build TSC_CATKIN_WS="$catkin_ws" TSC_CATKIN_PROFILE=ci TSC_CATKIN_FEATURES=mujoco \
+    TSC_CATKIN_TARGET_DIR="$beside_dir/cargo" scripts/catkin_test.sh
+  local rc=$?
+  rm -rf "$beside_dir/cargo"
+  return "$rc"
+}
+# beside_job NAME FUNC ...: runs each FUNC in order, its output in
+# <beside_dir>/<i>.out, "status seconds cpu-seconds" in <i>.rc.
+beside_job() {
+  local i=0 t0 c0 rc
+  times_file="$beside_dir/times"
+  chrt --idle -p 0 "$BASHPID" 2>/dev/null || renice -n 19 -p "$BASHPID" >/dev/null 2>&1 || true
+  while [ "$#" -gt 0 ]; do
+    printf '%s\n' "$1" >"$beside_dir/$i.name"
+    t0=$SECONDS
+    cpu_now
+    c0=$cpu
+    rc=0
+    "$2" >"$beside_dir/$i.out" 2>&1 </dev/null || rc=$?
+    cpu_now
+    echo "$rc $((SECONDS - t0)) $((cpu - c0))" >"$beside_dir/$i.rc"
+    i=$((i + 1))
+    shift 2
+  done
+}
+beside_job "catkin workspace: catkin_make of a clone (scripts/catkin_test.sh)" catkin_build "${gates[@]}" &
+beside_pid=$!
+# collect_beside: waits for the job, prints each phase's output and adds it
+# to the table (its wall time overlaps the rostests').
+collect_beside() {
+  local f i name rc secs c
+  wait "$beside_pid" || true
+  beside_pid=
+  for f in "$beside_dir"/*.name; do
+    [ -e "$f" ] || continue
+    i="$(basename "$f" .name)"
+    name="$(cat "$f")"
+    echo "=== $name (beside the rostests)"
+    cat "$beside_dir/$i.out" 2>/dev/null || true
+    read -r rc secs c <"$beside_dir/$i.rc" 2>/dev/null || { rc=1; secs=0; c=0; }
+    phase_names+=("$name (beside the rostests)")
+    phase_secs+=("$secs")
+    phase_cpu+=("$c")
+    if [ "$rc" -eq 0 ]; then
+      phase_results+=(ok)
+    else
+      phase_results+=("FAILED ($rc)")
+      failures+=("$name")
+      echo "test.sh: $name FAILED (exit status $rc)" >&2
+    fi
+  done
+}
+
 # The soak runs beside the rostests that run side by side (its pass/fail
 # checks are of values and of the nodes staying up, not of timing; its
 # cycle figures are reported with the load average), and the rate checks
 # among the rostests wait for it to end.
 soak_duration="${TSC_SOAK_DURATION:-60}"
-soak_log="$(mktemp "${TMPDIR:-/tmp}/test_sh_soak.XXXXXX")"
+soak_log="$beside_dir/soak.log"
 env DURATION="$soak_duration" scripts/soak.sh >"$soak_log" 2>&1 &
 soak_pid=$!
 check "rostest (and the soak, beside the side-by-side ones)" \
@@ -196,18 +298,15 @@ soak() {
   local rc=0
   wait "$soak_pid" || rc=$?
   cat "$soak_log"
-  rm -f "$soak_log"
   return "$rc"
 }
 check "soak, $soak_duration s (its result)" soak || true
 
-# A catkin workspace as a user makes one (a clone of HEAD, catkin_make,
-# devel/setup.bash, ur5_launch.test from there), its Cargo build in this
-# run's target folder with the same profile and features: only this crate
-# is compiled again (the clone's sources), and nothing after this step
-# uses the build.
-check "catkin workspace (scripts/catkin_test.sh)" \
-  env TSC_CATKIN_PROFILE=ci TSC_CATKIN_FEATURES=mujoco TSC_CATKIN_TARGET_DIR="${CARGO_TARGET_DIR:-$repo/build}" \
-  scripts/catkin_test.sh || true
+collect_beside
+
+# The catkin workspace's checks, from its devel space alone: the package,
+# each node found once, rosrun, ur5_launch.test.
+check "catkin workspace: the checks (scripts/catkin_test.sh)" \
+  env TSC_CATKIN_STEP=checks TSC_CATKIN_WS="$catkin_ws" TSC_CATKIN_FEATURES=mujoco scripts/catkin_test.sh || true
 
 [ "${#failures[@]}" -eq 0 ]
