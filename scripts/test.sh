@@ -228,14 +228,12 @@ catkin_ws="$beside_dir/catkin_ws"
 # A catkin workspace as a user makes one (a clone of HEAD, catkin_make),
 # its Cargo build in a copy of this run's target folder (the same profile
 # and features): only this crate is compiled again (the clone's sources),
-# and the binaries the rostests run stay as they are.
+# and the binaries the rostests run stay as they are. The workspace's
+# devel/ links into the copy; both go at the end of the run.
 catkin_build() {
   mkdir -p "$beside_dir/cargo" && cp -a "$target/ci" "$beside_dir/cargo/" || return
   env TSC_CATKIN_STEP=build TSC_CATKIN_WS="$catkin_ws" TSC_CATKIN_PROFILE=ci TSC_CATKIN_FEATURES=mujoco \
     TSC_CATKIN_TARGET_DIR="$beside_dir/cargo" scripts/catkin_test.sh
-  local rc=$?
-  rm -rf "$beside_dir/cargo"
-  return "$rc"
 }
 # beside_job NAME FUNC ...: runs each FUNC in order, its output in
 # <beside_dir>/<i>.out, "status seconds cpu-seconds" in <i>.rc.
