@@ -15,13 +15,13 @@
 #    (scripts/run_rostests.sh: three side by side, then the rate checks
 #    alone) and, beside the first ones, a 60 s soak of the realtime pair
 #    (scripts/soak.sh: no non-finite value, both nodes up to the end);
-# 5. beside the rostests, in a background job at the idle scheduling class
-#    (it takes a core only when the rostests leave one free): builds a
-#    clone of HEAD in a fresh catkin workspace with catkin_make, then the
-#    gates: clippy on every target with warnings as errors, and the docs
-#    with rustdoc's warnings as errors, each without and with the `ros`
-#    feature; after the rostests, runs ur5_launch.test and the other checks
-#    from the workspace's devel space (scripts/catkin_test.sh).
+# 5. beside the tests of steps 3 and 4, in a background job at the idle
+#    scheduling class (it takes a core only when they leave one free):
+#    builds a clone of HEAD in a fresh catkin workspace with catkin_make,
+#    then the gates: clippy on every target with warnings as errors, and
+#    the docs with rustdoc's warnings as errors, each without and with the
+#    `ros` feature; after the rostests, runs ur5_launch.test and the other
+#    checks from the workspace's devel space (scripts/catkin_test.sh).
 #
 # Steps 3 to 5 share one build: the `ci` profile of Cargo.toml (release's
 # opt-level for this crate, without what only the benchmarks need; the same
@@ -31,7 +31,7 @@
 # compiles only the clone's crate. A failed gate or test does not stop the
 # run: everything runs, and the exit status says whether all passed. At the
 # end it prints each phase's time and outcome (a background phase's time
-# overlaps the rostests').
+# overlaps the tests').
 #
 # TSC_SKIP_ROS=1 skips step 4, the catkin workspace and the ROS part of the
 # rest (the build is then without `ros`; the gates run after cargo test).
@@ -171,7 +171,8 @@ cargo_test() {
   git --no-pager diff -- tests/proptest-regressions || true
   return 1
 }
-check "cargo test (profile ci${features[*]:+, ${features[*]}})" cargo_test || true
+check "cargo test: the build (profile ci${features[*]:+, ${features[*]}})" \
+  cargo test --locked --no-run "${profile[@]}" "${features[@]}" || true
 
 # The gates, with the profile the tests use: the build scripts and proc
 # macros they need in full are cargo test's, taken as they are.
@@ -184,40 +185,12 @@ gates=("cargo clippy --all-targets -D warnings" clippy_plain
   "cargo doc -D warnings" doc_plain
   "cargo doc ${features[*]} -D warnings" doc_features)
 
-if [ "$ros" = 0 ]; then
-  for ((i = 0; i < ${#gates[@]}; i += 2)); do
-    check "${gates[i]}" "${gates[i + 1]}" || true
-  done
-  echo "test.sh: TSC_SKIP_ROS=1, ROS tests skipped"
-  [ "${#failures[@]}" -eq 0 ]
-  exit
-fi
-
-# The nodes and examples cargo test has just built (the same profile and
-# features: nothing is compiled again), linked for roslaunch.
-must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}" --features mujoco
-
-# rosrun from the repository finds each node once, the link in devel/ (a
-# second copy in the package folder makes it ask which one to run).
-rosrun_once() {
-  local n got rc=0
-  for n in sim_node controller_node task_space_control; do
-    got="$(bash -c 'source setup.bash 2>/dev/null && rosrun --prefix echo task_space_control "$1" </dev/null' _ "$n" 2>&1)"
-    if [ "$got" != "$repo/devel/lib/task_space_control/$n" ]; then
-      echo "rosrun task_space_control $n: wanted $repo/devel/lib/task_space_control/$n, got: $got"
-      rc=1
-    fi
-  done
-  return "$rc"
-}
-check "rosrun finds each node once" rosrun_once || true
-
-# Beside the rostests, in one background job at the idle scheduling class
-# (SCHED_IDLE: a core only when no other process wants it, so the rostests'
-# nodes and rate checks keep theirs; nice 19 where chrt cannot set it), the
-# builds that need no ROS graph: the catkin workspace's catkin_make and the
-# gates. Each is a phase of the table; its output is printed after the
-# rostests.
+# From here to the end of the rostests, in one background job at the idle
+# scheduling class (SCHED_IDLE: a core only when no other process wants it,
+# so the tests, the rostests' nodes and their rate checks keep theirs; nice
+# 19 where chrt cannot set it), the builds that need no ROS graph: the
+# catkin workspace's catkin_make and the gates. Each is a phase of the
+# table; its output is printed after the rostests.
 target="${CARGO_TARGET_DIR:-$repo/build}"
 case "$target" in
   /*) ;;
@@ -254,10 +227,8 @@ beside_job() {
     shift 2
   done
 }
-beside_job "catkin workspace: catkin_make of a clone (scripts/catkin_test.sh)" catkin_build "${gates[@]}" &
-beside_pid=$!
 # collect_beside: waits for the job, prints each phase's output and adds it
-# to the table (its wall time overlaps the rostests').
+# to the table (its wall time overlaps the tests').
 collect_beside() {
   local f i name rc secs c
   wait "$beside_pid" || true
@@ -266,10 +237,10 @@ collect_beside() {
     [ -e "$f" ] || continue
     i="$(basename "$f" .name)"
     name="$(cat "$f")"
-    echo "=== $name (beside the rostests)"
+    echo "=== $name (beside the tests)"
     cat "$beside_dir/$i.out" 2>/dev/null || true
     read -r rc secs c <"$beside_dir/$i.rc" 2>/dev/null || { rc=1; secs=0; c=0; }
-    phase_names+=("$name (beside the rostests)")
+    phase_names+=("$name (beside the tests)")
     phase_secs+=("$secs")
     phase_cpu+=("$c")
     if [ "$rc" -eq 0 ]; then
@@ -281,6 +252,41 @@ collect_beside() {
     fi
   done
 }
+
+if [ "$ros" = 1 ]; then
+  beside_job "catkin workspace: catkin_make of a clone (scripts/catkin_test.sh)" catkin_build "${gates[@]}" &
+  beside_pid=$!
+fi
+
+check "cargo test: the tests" cargo_test || true
+
+if [ "$ros" = 0 ]; then
+  for ((i = 0; i < ${#gates[@]}; i += 2)); do
+    check "${gates[i]}" "${gates[i + 1]}" || true
+  done
+  echo "test.sh: TSC_SKIP_ROS=1, ROS tests skipped"
+  [ "${#failures[@]}" -eq 0 ]
+  exit
+fi
+
+# The nodes and examples cargo test has just built (the same profile and
+# features: nothing is compiled again), linked for roslaunch.
+must "linking the ROS nodes (scripts/build_ros.sh)" scripts/build_ros.sh --locked "${profile[@]}" --features mujoco
+
+# rosrun from the repository finds each node once, the link in devel/ (a
+# second copy in the package folder makes it ask which one to run).
+rosrun_once() {
+  local n got rc=0
+  for n in sim_node controller_node task_space_control; do
+    got="$(bash -c 'source setup.bash 2>/dev/null && rosrun --prefix echo task_space_control "$1" </dev/null' _ "$n" 2>&1)"
+    if [ "$got" != "$repo/devel/lib/task_space_control/$n" ]; then
+      echo "rosrun task_space_control $n: wanted $repo/devel/lib/task_space_control/$n, got: $got"
+      rc=1
+    fi
+  done
+  return "$rc"
+}
+check "rosrun finds each node once" rosrun_once || true
 
 # The soak runs beside the rostests that run side by side (its pass/fail
 # checks are of values and of the nodes staying up, not of timing; its

@@ -104,11 +104,13 @@ class BadInputsTest(unittest.TestCase):
         ctl_msgs = lambda c: [m for m in c if m._connection_header.get("callerid") == CTL]
         self.commands.wait_until(lambda c: len(ctl_msgs(c)) > 300, 30.0)
         self.assertGreater(len(ctl_msgs(self.commands.snapshot())), 300, "the pair is not running")
-        for pub, who in ((self.js, "controller_node"), (self.cmd, "sim_node"), (self.wrench, "sim_node")):
+        # /joint_states and /command have this node's own collector among
+        # their subscribers too: the node's connection makes it two.
+        for pub, who, n in ((self.js, "controller_node", 2), (self.cmd, "sim_node", 2), (self.wrench, "sim_node", 1)):
             deadline = time.time() + 15.0
-            while pub.get_num_connections() < 1 and time.time() < deadline:
+            while pub.get_num_connections() < n and time.time() < deadline:
                 rospy.sleep(0.1)
-            self.assertGreaterEqual(pub.get_num_connections(), 1, "%s did not subscribe to %s" % (who, pub.name))
+            self.assertGreaterEqual(pub.get_num_connections(), n, "%s did not subscribe to %s" % (who, pub.name))
         rospy.sleep(0.5)
         classes = 0
 
