@@ -14,7 +14,9 @@
 # with nothing beside them: on 2 shared cores a neighbour costs them their
 # timing. TSC_ROSTEST_JOBS=1 runs every test alone. With
 # TSC_ROSTEST_AFTER_PID set, the tests that run alone wait until that
-# process has ended (scripts/test.sh runs the soak beside the others).
+# process has ended (scripts/test.sh runs the soak beside the others); with
+# TSC_ROSTEST_PAUSE_PID set, that process and all it started are stopped
+# while a failed test runs again (scripts/test.sh: its background builds).
 #
 # The last line printed is
 #   rostest: N passed, M failed
@@ -200,14 +202,47 @@ if [ -n "${TSC_ROSTEST_AFTER_PID:-}" ] && [ "${#solo[@]}" -gt 0 ]; then
   done
 fi
 
+# TSC_ROSTEST_PAUSE_PID: a process (scripts/test.sh: its background job
+# of builds at the idle scheduling class) that, with everything it started,
+# is stopped (SIGSTOP) while a failed test runs again and continued after:
+# the retry then has the cores to itself.
+paused=()
+tree_of() {
+  local child
+  echo "$1"
+  for child in $(ps -o pid= --ppid "$1" 2>/dev/null); do
+    tree_of "$child"
+  done
+}
+pause_others() {
+  local pid
+  paused=()
+  [ -n "${TSC_ROSTEST_PAUSE_PID:-}" ] && kill -0 "$TSC_ROSTEST_PAUSE_PID" 2>/dev/null || return 0
+  # Stopped from the top, so none of them starts a process meanwhile.
+  for pid in $(tree_of "$TSC_ROSTEST_PAUSE_PID"); do
+    kill -STOP "$pid" 2>/dev/null && paused+=("$pid")
+  done
+  echo "run_rostests.sh: ${#paused[@]} processes of $TSC_ROSTEST_PAUSE_PID stopped during the retry"
+}
+resume_others() {
+  local pid
+  for pid in "${paused[@]}"; do
+    kill -CONT "$pid" 2>/dev/null || true
+  done
+  paused=()
+}
+trap resume_others EXIT
+
 for entry in "${solo[@]}"; do
   t="${entry% *}"
   try="${entry##* }"
   name="$(basename "$t" .test)"
   ok=0
   while [ "$try" -le "$tries" ]; do
+    [ "$try" -gt 1 ] && pause_others
     start "$name" "$t" "$try"
     wait "$started"
+    resume_others
     if report "$name" "$try"; then
       ok=1
       break

@@ -297,7 +297,7 @@ soak_log="$beside_dir/soak.log"
 env DURATION="$soak_duration" scripts/soak.sh >"$soak_log" 2>&1 &
 soak_pid=$!
 check "rostest (and the soak, beside the side-by-side ones)" \
-  env TSC_ROSTEST_AFTER_PID="$soak_pid" scripts/run_rostests.sh || true
+  env TSC_ROSTEST_AFTER_PID="$soak_pid" TSC_ROSTEST_PAUSE_PID="$beside_pid" scripts/run_rostests.sh || true
 soak() {
   local rc=0
   wait "$soak_pid" || rc=$?
