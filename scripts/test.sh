@@ -178,11 +178,14 @@ check "cargo test: the build (profile ci${features[*]:+, ${features[*]}})" \
 # macros they need in full are cargo test's, taken as they are.
 clippy_plain() { cargo clippy --locked "${profile[@]}" --all-targets -- -D warnings; }
 clippy_features() { cargo clippy --locked "${profile[@]}" --all-targets "${features[@]}" -- -D warnings; }
-doc_plain() { env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps; }
+# The docs without features take the examples too: an example turns the
+# dev-dependencies on, so the features are the clippy run's, and rustdoc
+# takes its dependencies' checks instead of checking them again.
+doc_plain() { env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps --lib --examples; }
 doc_features() { env RUSTDOCFLAGS="-D warnings" cargo doc --locked "${profile[@]}" --no-deps "${features[@]}"; }
 gates=("cargo clippy --all-targets -D warnings" clippy_plain
   "cargo clippy --all-targets ${features[*]} -D warnings" clippy_features
-  "cargo doc -D warnings" doc_plain
+  "cargo doc --lib --examples -D warnings" doc_plain
   "cargo doc ${features[*]} -D warnings" doc_features)
 
 # From here to the end of the rostests, in one background job at the idle
