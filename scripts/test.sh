@@ -70,6 +70,19 @@ cpu_now() {
   times >"$times_file"
   cpu="$(awk 'NR == 2 { split($1, u, /[ms]/); split($2, s, /[ms]/); printf "%.0f\n", u[1] * 60 + u[2] + s[1] * 60 + s[2] }' "$times_file")"
 }
+# record NAME SECONDS CPU-SECONDS STATUS: one row of the table.
+record() {
+  phase_names+=("$1")
+  phase_secs+=("$2")
+  phase_cpu+=("$3")
+  if [ "$4" -eq 0 ]; then
+    phase_results+=(ok)
+  else
+    phase_results+=("FAILED ($4)")
+    failures+=("$1")
+    echo "test.sh: $1 FAILED (exit status $4)" >&2
+  fi
+}
 check() {
   local name=$1 t0=$SECONDS c0 rc=0
   shift
@@ -77,17 +90,8 @@ check() {
   c0=$cpu
   echo "=== $name"
   "$@" || rc=$?
-  phase_names+=("$name")
-  phase_secs+=($((SECONDS - t0)))
   cpu_now
-  phase_cpu+=($((cpu - c0)))
-  if [ "$rc" -eq 0 ]; then
-    phase_results+=(ok)
-  else
-    phase_results+=("FAILED ($rc)")
-    failures+=("$name")
-    echo "test.sh: $name FAILED (exit status $rc)" >&2
-  fi
+  record "$name" $((SECONDS - t0)) $((cpu - c0)) "$rc"
   return "$rc"
 }
 must() {
@@ -243,16 +247,7 @@ collect_beside() {
     echo "=== $name (beside the tests)"
     cat "$beside_dir/$i.out" 2>/dev/null || true
     read -r rc secs c <"$beside_dir/$i.rc" 2>/dev/null || { rc=1; secs=0; c=0; }
-    phase_names+=("$name (beside the tests)")
-    phase_secs+=("$secs")
-    phase_cpu+=("$c")
-    if [ "$rc" -eq 0 ]; then
-      phase_results+=(ok)
-    else
-      phase_results+=("FAILED ($rc)")
-      failures+=("$name")
-      echo "test.sh: $name FAILED (exit status $rc)" >&2
-    fi
+    record "$name (beside the tests)" "$secs" "$c" "$rc"
   done
 }
 
