@@ -4,7 +4,7 @@
 #
 #   devel/.catkin                      empty marker: a catkin workspace
 #   devel/lib/task_space_control/NAME  -> ../../../build/release/NAME
-#                                         (examples: build/release/examples/NAME)
+#                                         (examples: ../../../build/release/examples/NAME)
 #
 # `source setup.bash` puts devel/ on CMAKE_PREFIX_PATH; roslaunch and rosrun
 # look in <ws>/lib/<pkg>/ of such workspaces, so `<node pkg="task_space_control"
@@ -94,8 +94,11 @@ find "$lib" -maxdepth 1 -type l -delete
 
 while IFS= read -r exe; do
   name="$(basename "$exe")"
-  if [ "$own_devel" = 1 ] && [ "$target" -ef "$repo/build" ] && [ "$exe" -ef "$target/$profile/$name" ]; then
-    ln -s "../../../build/$profile/$name" "$lib/$name"
+  # Its path in the target folder: release/NAME, or release/examples/NAME.
+  in_target="$profile/$name"
+  [ "$exe" -ef "$target/$profile/examples/$name" ] && in_target="$profile/examples/$name"
+  if [ "$own_devel" = 1 ] && [ "$target" -ef "$repo/build" ] && [ "$exe" -ef "$target/$in_target" ]; then
+    ln -s "../../../build/$in_target" "$lib/$name"
   else
     ln -s "$exe" "$lib/$name"
   fi

@@ -23,9 +23,10 @@
 #                          build from nothing, as a user's first catkin_make.
 #                          A folder kept between runs builds only what changed;
 #                          the repository's own build of the same profile and
-#                          features (scripts/test.sh gives it) compiles only
-#                          this crate again (the clone's sources are new), and
-#                          its binaries are then the clone's.
+#                          features, or a copy of it (scripts/test.sh gives
+#                          one), compiles only this crate again (the clone's
+#                          sources are new), and its binaries are then the
+#                          clone's.
 #   TSC_CATKIN_KEEP=1      keep the workspace (its path is printed)
 #   TSC_CATKIN_WS          the workspace folder (new or empty for the build;
 #                          kept). Default: a new temporary folder

@@ -192,12 +192,12 @@ gates=("cargo clippy --all-targets -D warnings" clippy_plain
   "cargo doc --lib --examples -D warnings" doc_plain
   "cargo doc ${features[*]} -D warnings" doc_features)
 
-# From here to the end of the rostests, in one background job at the idle
-# scheduling class (SCHED_IDLE: a core only when no other process wants it,
-# so the tests, the rostests' nodes and their rate checks keep theirs; nice
-# 19 where chrt cannot set it), the builds that need no ROS graph: the
-# catkin workspace's catkin_make and the gates. Each is a phase of the
-# table; its output is printed after the rostests.
+# From here on, beside the tests and the rostests, in one background job at
+# the idle scheduling class (SCHED_IDLE: a core only when no other process
+# wants it, so the tests, the rostests' nodes and their rate checks keep
+# theirs; nice 19 where chrt cannot set it), the builds that need no ROS
+# graph: the catkin workspace's catkin_make and the gates. Each is a phase
+# of the table; its output is printed after the rostests.
 target="${CARGO_TARGET_DIR:-$repo/build}"
 case "$target" in
   /*) ;;

@@ -30,8 +30,9 @@ with the realtime pair and once in lockstep:
    took a second (how many came later than the next step is timing, not
    connectivity: the rosmaster, rostopic, rosparam and dynparam this test
    starts during the 18 s load the 2 cores, so it is only bounded loosely:
-   fewer than half, against 1.6 % on a quiet machine and 25.7 % on a noisy
-   CI machine; a controller whose every answer came a step late would be
+   fewer than half, against 1.6 % on a quiet machine, 6 % with
+   scripts/test.sh's idle-class builds beside and 25.7 % on a noisy CI
+   machine; a controller whose every answer came a step late would be
    caught). Lockstep: every step done, none waited a second, the run took
    its simulated time at real_time_factor 1 (+ 3 s). The runs last long
    enough (18 s, 22 s) for every check to find the nodes still running.

@@ -7,8 +7,7 @@
    (/controller_node/tcpros_lane/command) stays behind, naming a dead node.
 3. Checks that sim_node waits: within 1 s, no state more than one step past
    the last one answered (or up to three it answered that this node did not
-   see),
-   and no new state in the second after.
+   see), and no new state in the second after.
 4. Starts a new controller_node under the same name and waits until the run
    is 800 steps further.
 5. Checks that the states came in order, every step once (a state sent
